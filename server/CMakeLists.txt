@@ -1,0 +1,1 @@
+# The `rotordem` executable: CLI (simulate, sweep, modes, validate) and `rotordem serve`.
