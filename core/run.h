@@ -64,13 +64,13 @@ struct OrbitSeries {
 enum class ContactPhase : std::int8_t { separated = 0, stick = 1, slip = 2 };
 
 struct ContactSeries {
-  std::string name;  // "inner/outer"
+  std::string name;  // "inner:outer"
   std::vector<double> t, normal_force, tangential_force, penetration;  // [s], [N], [N], [m]
   std::vector<std::int8_t> phase;                                      // ContactPhase
 };
 
 struct BearingSeries {
-  std::string name;  // "journal/housing"
+  std::string name;  // "journal:housing"
   std::vector<double> t, force_x, force_y, eccentricity;  // [s], [N], [N], [-] (e/C)
 };
 
