@@ -31,8 +31,8 @@ LinearModes linear_modes(const Eigen::MatrixXd& stiffness, const Eigen::VectorXd
   Eigen::MatrixXd a(m, m);
   for (Eigen::Index i = 0; i < m; ++i) {
     for (Eigen::Index j = 0; j < m; ++j) {
-      a(i, j) = inv_sqrt_mass[i] * stiffness(modes.free_dofs[i], modes.free_dofs[j]) *
-                inv_sqrt_mass[j];
+      a(i, j) =
+          inv_sqrt_mass[i] * stiffness(modes.free_dofs[i], modes.free_dofs[j]) * inv_sqrt_mass[j];
     }
   }
   modes.omega_squared.resize(m);

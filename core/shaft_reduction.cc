@@ -102,12 +102,10 @@ void check_nodes(const ShaftBeam& shaft, const std::vector<int>& supports,
   }
   for (int j : loads) {
     if (j < 0 || j >= n) {
-      throw std::invalid_argument("reduce_spans: load node " + std::to_string(j) +
-                                  " out of range");
+      throw std::invalid_argument("reduce_spans: load node " + std::to_string(j) + " out of range");
     }
     if (std::binary_search(supports.begin(), supports.end(), j)) {
-      throw std::invalid_argument("reduce_spans: load node " + std::to_string(j) +
-                                  " is a support");
+      throw std::invalid_argument("reduce_spans: load node " + std::to_string(j) + " is a support");
     }
   }
 }
@@ -156,7 +154,8 @@ SpanReduction reduce_spans(const ShaftBeam& shaft, std::vector<int> support_node
     }
   }
   for (int i = 0; i < num_p; ++i) {
-    for (int j = 0; j < num_p; ++j) r.flexibility(i, j) = mohr_integral(shaft, total[j], primary[i]);
+    for (int j = 0; j < num_p; ++j)
+      r.flexibility(i, j) = mohr_integral(shaft, total[j], primary[i]);
   }
 
   r.equivalent_stiffness.resize(num_p);

@@ -6,7 +6,7 @@
 // a statically indeterminate continuous beam. The redundants are the bending moments over the
 // interior supports; they solve the three-moment (Clapeyron) equations
 //
-//   sum_u delta_tu X_u = -Delta_tj,   delta_tu = int m_t m_u / EI dz,  Delta_tj = int m_t m0_j / EI dz
+//   sum_u delta_tu X_u = -Delta_tj,  delta_tu = int m_t m_u / EI dz,  Delta_tj = int m_t m0_j/EI dz
 //
 // where m0_j is the moment diagram of a unit load at node j on the primary structure (hinges
 // over the interior supports: simply supported spans, overhangs as cantilevers of the end
@@ -64,9 +64,9 @@ struct SpanReduction {
   int num_loads() const { return static_cast<int>(load_nodes.size()); }
 
   // For loads P (size num_loads(), [N]):
-  Eigen::VectorXd deflections(const Eigen::VectorXd& loads) const;         // F P [m]
-  Eigen::VectorXd equivalent_loads(const Eigen::VectorXd& loads) const;    // C P [N]
-  Eigen::VectorXd support_reactions(const Eigen::VectorXd& loads) const;   // [N]
+  Eigen::VectorXd deflections(const Eigen::VectorXd& loads) const;              // F P [m]
+  Eigen::VectorXd equivalent_loads(const Eigen::VectorXd& loads) const;         // C P [N]
+  Eigen::VectorXd support_reactions(const Eigen::VectorXd& loads) const;        // [N]
   Eigen::VectorXd support_bending_moments(const Eigen::VectorXd& loads) const;  // [N m]
 };
 
