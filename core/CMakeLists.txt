@@ -2,9 +2,18 @@
 add_subdirectory(analysis)
 
 add_library(rotordem_core STATIC
+  compile.cc
+  drive.cc
+  dynamics.cc
+  integrators/integrator.cc
+  integrators/leapfrog.cc
+  integrators/rk4.cc
   modes_linear.cc
   shaft_beam.cc
   shaft_reduction.cc
+  simulate.cc
+  stability.cc
+  workspace.cc
 )
 target_include_directories(rotordem_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rotordem_core PUBLIC Eigen3::Eigen rotordem_analysis Threads::Threads

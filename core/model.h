@@ -113,6 +113,7 @@ struct Model {
   int num_dof = 0;
   int num_translational_dof = 0;      // q[0 .. num_translational_dof) are x/y pairs
   Eigen::VectorXd inv_inertia;        // 1/m or 1/I per DOF
+  std::vector<int> dof_element;       // element owning each DOF
   Eigen::VectorXd gravity_force;      // m g per DOF (0 for spin DOFs), precomputed
 
   // ---- interactions (only those that exist) ----
@@ -124,6 +125,7 @@ struct Model {
   std::vector<Unbalance> unbalances;
   std::vector<ShaftOperator> shafts;
   Vec2 gravity{0.0, 0.0};             // [m/s^2]
+  DriveDesc drive;                    // default speed and run-up (a run may override the speed)
 
   // ---- what the scene needs ----
   bool has_driven = false;            // some element follows the drive
@@ -132,6 +134,7 @@ struct Model {
 
   // ---- initial state (from the scene) ----
   Eigen::VectorXd q0, v0;
+  std::vector<int> spin_rate_from_drive;  // spin DOFs that start at the drive speed
 
   int element_index(const std::string& name) const;  // -1 if unknown
 };

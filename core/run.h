@@ -58,6 +58,7 @@ struct Divergence {
 struct OrbitSeries {
   std::string element;
   std::vector<double> t, x, y, vx, vy;  // [s], [m], [m], [m/s], [m/s]
+  std::vector<double> spin_angle, spin_rate;  // [rad], [rad/s] (0 for non-spinning elements)
 };
 
 // Contact state codes stored per sample.

@@ -1,0 +1,26 @@
+// Bending spring-damper K_E-C_E between two shaft elements (paper eq. 27-29).
+//
+// F_a = -K_E (c_a - c_b) - C_E (v_a - v_b),   F_b = -F_a            [N]
+// K_E [N/m], C_E [N s/m]; c, v element centres and velocities in the plane.
+// Eq. (27) writes the spring along the line of centres with magnitude K_E D_ij: with zero rest
+// length (the undeformed shaft is straight, all centres on the axis) that is the vector law
+// above. Eq. (28) applies the damper only along the line of centres, which leaves a circular
+// (forward-whirl) relative motion undamped; rotordem damps the full relative velocity, the
+// law of the Jeffcott rotor m z'' + c z' + k z that the closed forms (physics.md §4.1) use.
+#pragma once
+
+#include "core/model.h"
+
+namespace rotordem::core {
+
+inline void bending_force(const BendingLink& l, double dx, double dy, double dvx, double dvy,
+                          double* fx, double* fy) {
+  *fx = -l.k * dx - l.c * dvx;  // on a; (dx, dy) = c_a - c_b
+  *fy = -l.k * dy - l.c * dvy;
+}
+
+inline double bending_energy(const BendingLink& l, double dx, double dy) {
+  return 0.5 * l.k * (dx * dx + dy * dy);
+}
+
+}  // namespace rotordem::core

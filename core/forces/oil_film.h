@@ -1,0 +1,144 @@
+// Oil-film force of a plain short journal bearing (paper §2.3.1.3, eq. (30) F_oil, (31) M_zoil).
+//
+// Symbols: journal centre relative to the housing X, Y [m] and their rates; radius R, axial
+// length L, radial clearance C [m]; viscosity mu [Pa s]; omega = w_journal + w_housing, the sum
+// of the surface angular speeds that drags oil into the wedge (Reynolds: 6 mu (U1 + U2) dh/dx).
+// x = X/C, y = Y/C, eps = sqrt(x^2 + y^2) < 1.
+//
+// Model `capone` (default; used by Adiletta et al. 1997 Part I): the pi-film short bearing
+// (half-Sommerfeld cavitation) in Capone's closed form, physics.md §1.2. It is written here
+// in "dimensional rates" so that omega = 0 (pure squeeze, or a rotor at rest) and omega < 0
+// (clockwise) need no special case and no division by omega:
+//   u_x = omega x - 2 Ydot/C,  u_y = omega y + 2 Xdot/C           [1/s]   (= omega (x - 2y'), ...)
+//   A w = sqrt(u_x^2 + u_y^2),  cos a = -u_x/Aw,  sin a = -u_y/Aw   (a: Capone's alpha, via atan2)
+//   q = 1 - x^2 - y^2
+//   G = 2/sqrt(q) [pi/2 + atan((y cos a - x sin a)/sqrt(q))]
+//   V = [2 + (y cos a - x sin a) G] / q
+//   S = (x cos a + y sin a) / [1 - (x cos a + y sin a)^2]
+//   F_x = -(mu R L^3/(4 C^2)) (Aw/q) [3 x V - G sin a - 2 S cos a]
+//   F_y = -(mu R L^3/(4 C^2)) (Aw/q) [3 y V + G cos a - 2 S sin a]
+// The positive-pressure half of the film is where (u_x, u_y) says it is, for either sign of
+// omega; this is the exact integral of the pi-film pressure (checked against quadrature).
+//
+// Models `ocvirk_pi` (fixed-arc pi film) and `full_film` (2-pi Sommerfeld short bearing),
+// physics.md §1.3 (a), (b), are kept as cross-checks; with eps, phi the polar position and
+// K = mu R L^3 / C^2:
+//   ocvirk_pi  F_r = -K [eps^2 (omega - 2 phidot)/(1-eps^2)^2 + pi epsdot (1+2eps^2)/(2 (1-eps^2)^2.5)]
+//              F_t =  K [pi eps (omega - 2 phidot)/(4 (1-eps^2)^1.5) + 2 eps epsdot/(1-eps^2)^2]
+//   full_film  F_r = -K pi epsdot (1 + 2 eps^2)/(1 - eps^2)^2.5
+//              F_t =  K pi eps (omega - 2 phidot)/(2 (1 - eps^2)^1.5)
+//
+// Film singularity: the forces grow like (1 - eps^2)^-2..-2.5. The film is evaluated at
+// min(eps, eps_max) along the actual direction (eps_max = 0.99 by default); beyond eps = 1
+// the film is broken and the bearing's metal contact (core/forces/hertz_contact.h) takes over.
+// The run reports how often the clamp was active.
+//
+// Friction moment on the journal (eq. 31, M_zoil): Couette shear over the full circumference
+// plus the pressure-gradient shear of the short-bearing film,
+//   M_j = -(2 pi mu R^3 L / C) (w_journal - w_housing)/sqrt(1 - eps^2) - (X F_y - Y F_x)/2
+// and the housing receives M_h = -M_j - (X F_y - Y F_x) (moment balance of the film).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "core/model.h"
+
+namespace rotordem::core {
+
+struct FilmEval {
+  double fx = 0.0, fy = 0.0;  // [N] force on the journal (housing gets the opposite)
+  double torque_journal = 0.0, torque_housing = 0.0;  // [N m]
+  double eccentricity = 0.0;  // [-] e/C, unclamped
+  bool clamped = false;       // eps > eps_max: film evaluated at eps_max
+};
+
+// Capone's dimensionless force times omega, in "dimensional rates" (see above) [1/s].
+// x, y: eccentricity ratios (eps < 1); ux, uy as defined above.
+inline void capone_force(double x, double y, double ux, double uy, double* wfx, double* wfy) {
+  const double aw = std::sqrt(ux * ux + uy * uy);
+  if (aw == 0.0) {  // exact half-frequency whirl about the centre: no pressure (pitfall 2)
+    *wfx = 0.0;
+    *wfy = 0.0;
+    return;
+  }
+  const double ca = -ux / aw, sa = -uy / aw;
+  const double q = 1.0 - x * x - y * y;
+  const double sq = std::sqrt(q);
+  const double cross = y * ca - x * sa;
+  const double g = 2.0 / sq * (0.5 * std::numbers::pi + std::atan(cross / sq));
+  const double v = (2.0 + cross * g) / q;
+  const double along = x * ca + y * sa;
+  const double s = along / (1.0 - along * along);
+  const double scale = -aw / q;
+  *wfx = scale * (3.0 * x * v - g * sa - 2.0 * s * ca);
+  *wfy = scale * (3.0 * y * v + g * ca - 2.0 * s * sa);
+}
+
+// Polar short-bearing models (ocvirk_pi, full_film), K = mu R L^3 / C^2 folded into
+// force_factor * 4. Returns the force on the journal [N].
+inline void polar_film_force(const Bearing& b, double x, double y, double xd, double yd,
+                             double omega, double* fx, double* fy) {
+  const double eps = std::sqrt(x * x + y * y);
+  if (eps == 0.0) {
+    *fx = 0.0;
+    *fy = 0.0;
+    return;
+  }
+  const double er_x = x / eps, er_y = y / eps;        // radial unit vector
+  const double et_x = -er_y, et_y = er_x;             // tangential unit vector
+  const double eps_dot = (xd * er_x + yd * er_y);     // [1/s]
+  const double phi_dot = (xd * et_x + yd * et_y) / eps;  // [1/s]
+  const double k = 4.0 * b.force_factor;              // mu R L^3 / C^2  [N s]
+  const double one = 1.0 - eps * eps;
+  const double wedge = omega - 2.0 * phi_dot;
+  constexpr double kPi = std::numbers::pi;
+  double f_r = 0.0, f_t = 0.0;
+  if (b.model == BearingModel::ocvirk_pi) {
+    f_r = -k * (eps * eps * wedge / (one * one) +
+                kPi * eps_dot * (1.0 + 2.0 * eps * eps) / (2.0 * std::pow(one, 2.5)));
+    f_t = k * (kPi * eps * wedge / (4.0 * std::pow(one, 1.5)) + 2.0 * eps * eps_dot / (one * one));
+  } else {
+    f_r = -k * kPi * eps_dot * (1.0 + 2.0 * eps * eps) / std::pow(one, 2.5);
+    f_t = k * kPi * eps * wedge / (2.0 * std::pow(one, 1.5));
+  }
+  *fx = f_r * er_x + f_t * et_x;
+  *fy = f_r * er_y + f_t * et_y;
+}
+
+// Film force and moments. (dx, dy) = journal - housing centre [m], (dvx, dvy) its rate [m/s],
+// w_journal, w_housing spin rates [rad/s]. Allocation- and exception-free.
+inline FilmEval evaluate_film(const Bearing& b, double dx, double dy, double dvx, double dvy,
+                              double w_journal, double w_housing) {
+  FilmEval out;
+  const double inv_c = 1.0 / b.clearance;
+  double x = dx * inv_c, y = dy * inv_c;
+  const double eps = std::sqrt(x * x + y * y);
+  out.eccentricity = eps;
+  if (eps > b.eps_max) {
+    const double shrink = b.eps_max / eps;
+    x *= shrink;
+    y *= shrink;
+    out.clamped = true;
+  }
+  const double omega = w_journal + w_housing;
+  const double xd = dvx * inv_c, yd = dvy * inv_c;  // [1/s]
+  if (b.model == BearingModel::capone) {
+    double wfx = 0.0, wfy = 0.0;
+    capone_force(x, y, omega * x - 2.0 * yd, omega * y + 2.0 * xd, &wfx, &wfy);
+    out.fx = b.force_factor * wfx;
+    out.fy = b.force_factor * wfy;
+  } else {
+    polar_film_force(b, x, y, xd, yd, omega, &out.fx, &out.fy);
+  }
+  const double eps_eval = std::min(eps, b.eps_max);
+  const double couette =
+      -b.couette_factor * (w_journal - w_housing) / std::sqrt(1.0 - eps_eval * eps_eval);
+  const double ex_f = dx * out.fy - dy * out.fx;  // (e x F)_z
+  out.torque_journal = couette - 0.5 * ex_f;
+  out.torque_housing = -out.torque_journal - ex_f;
+  return out;
+}
+
+}  // namespace rotordem::core

@@ -1,0 +1,22 @@
+// Support spring-damper of an element to ground (bearing pedestal, foundation).
+//
+// F_x = -k_x (x - x_0) - c_x xdot,  F_y = -k_y (y - y_0) - c_y ydot   [N]
+// k [N/m], c [N s/m], (x_0, y_0) the element's rest position [m].
+#pragma once
+
+#include "core/model.h"
+
+namespace rotordem::core {
+
+inline void support_force(const SupportSpring& s, double x, double y, double vx, double vy,
+                          double* fx, double* fy) {
+  *fx = -s.kx * (x - s.anchor[0]) - s.cx * vx;
+  *fy = -s.ky * (y - s.anchor[1]) - s.cy * vy;
+}
+
+inline double support_energy(const SupportSpring& s, double x, double y) {
+  const double dx = x - s.anchor[0], dy = y - s.anchor[1];
+  return 0.5 * (s.kx * dx * dx + s.ky * dy * dy);
+}
+
+}  // namespace rotordem::core

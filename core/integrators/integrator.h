@@ -1,0 +1,37 @@
+// Time integrators behind one interface. Each method lives in its own file:
+//   leapfrog.cc   central differences as the paper writes them (eq. 33-36) and the leapfrog
+//                 with a predicted velocity for velocity-dependent forces
+//   rk4.cc        classic fixed-step Runge-Kutta
+//   dopri5.cc     adaptive Dormand-Prince 5(4) with dense output (core/integrators/dopri5.h)
+//
+// Tangential-spring history is frozen over the stages of a step and committed only when the
+// step is accepted (State::contacts <- Workspace::trial_contacts).
+#pragma once
+
+#include "core/model.h"
+#include "core/run.h"
+#include "core/state.h"
+#include "core/workspace.h"
+
+namespace rotordem::core {
+
+// Prepares `s` and `ws` for fixed steps of `dt` with `kind` (not `automatic`): the drive
+// trigonometry cache and, for the leapfrog family, the half-step velocity. With resume = true
+// an existing v_half of the right size is kept (exact restart with the same dt).
+void start_integration(const Model& m, IntegratorKind kind, double dt, State& s, Workspace& ws,
+                       bool resume = false);
+
+// One step of ws.integrator with ws.dt. Allocates nothing, throws nothing. Returns false when
+// the step left a fault in ws.fault (non-finite state or penetration beyond its bound).
+bool step(const Model& m, State& s, Workspace& ws);
+
+// Method name as in the JSON ("central_difference", "leapfrog", "rk4", "dopri5").
+const char* integrator_name(IntegratorKind kind);
+
+namespace detail {
+bool step_leapfrog(const Model& m, State& s, Workspace& ws, bool predicted_velocity);
+bool step_rk4(const Model& m, State& s, Workspace& ws);
+bool finite_state(const Model& m, const State& s, Workspace& ws);
+}  // namespace detail
+
+}  // namespace rotordem::core

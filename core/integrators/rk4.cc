@@ -1,0 +1,61 @@
+// Classic fixed-step Runge-Kutta (RK4) on q' = v, v' = M^-1 F(t, q, v).
+//
+// Tangential springs: stage i sees the committed history advanced by its own spring rate
+// over c_i h (frozen history, no commit inside the step). On acceptance the history is
+// committed with the RK4-weighted rate, F_t = cap(F_t,n + h (r1 + 2 r2 + 2 r3 + r4)/6), capped
+// with the friction limit of the last stage.
+#include "core/dynamics.h"
+#include "core/integrators/integrator.h"
+
+namespace rotordem::core::detail {
+
+namespace {
+
+void stage(const Model& m, State& s, Workspace& ws, int i, double t, const Eigen::VectorXd& q,
+           const Eigen::VectorXd& v, double slip_dt) {
+  evaluate_forces(m, t, q, v, s.contacts, slip_dt, ws, ws.force);
+  ws.stage_q[i] = v;
+  ws.stage_v[i] = ws.force.cwiseProduct(m.inv_inertia);
+  for (std::size_t c = 0; c < m.contacts.size(); ++c) {
+    ws.stage_slip[i][c] = ws.contact_eval[c].spring_rate;
+  }
+}
+
+}  // namespace
+
+bool step_rk4(const Model& m, State& s, Workspace& ws) {
+  const double h = ws.dt;
+  const double t = s.t;
+  stage(m, s, ws, 0, t, s.q, s.v, 0.0);
+  ws.q_stage = s.q + (0.5 * h) * ws.stage_q[0];
+  ws.v_stage = s.v + (0.5 * h) * ws.stage_v[0];
+  stage(m, s, ws, 1, t + 0.5 * h, ws.q_stage, ws.v_stage, 0.5 * h);
+  ws.q_stage = s.q + (0.5 * h) * ws.stage_q[1];
+  ws.v_stage = s.v + (0.5 * h) * ws.stage_v[1];
+  stage(m, s, ws, 2, t + 0.5 * h, ws.q_stage, ws.v_stage, 0.5 * h);
+  ws.q_stage = s.q + h * ws.stage_q[2];
+  ws.v_stage = s.v + h * ws.stage_v[2];
+  stage(m, s, ws, 3, t + h, ws.q_stage, ws.v_stage, h);
+
+  s.q += (h / 6.0) * (ws.stage_q[0] + 2.0 * ws.stage_q[1] + 2.0 * ws.stage_q[2] + ws.stage_q[3]);
+  s.v += (h / 6.0) * (ws.stage_v[0] + 2.0 * ws.stage_v[1] + 2.0 * ws.stage_v[2] + ws.stage_v[3]);
+  for (std::size_t c = 0; c < m.contacts.size(); ++c) {
+    ContactHistory& hist = s.contacts[c];
+    if (!ws.trial_contacts[c].in_contact || !m.contacts[c].tangential_spring) {
+      hist = ws.trial_contacts[c];
+      continue;
+    }
+    const double rate = (ws.stage_slip[0][c] + 2.0 * ws.stage_slip[1][c] +
+                         2.0 * ws.stage_slip[2][c] + ws.stage_slip[3][c]) / 6.0;
+    ContactPhase phase = ContactPhase::stick;
+    hist.tangential_force =
+        coulomb_cap(hist.tangential_force + h * rate, ws.contact_eval[c].friction_cap, &phase);
+    hist.in_contact = true;
+  }
+  s.t += h;
+  ++s.step;
+  if (!m.contacts.empty()) check_impacts(m, s, ws);
+  return finite_state(m, s, ws) && ws.fault == StepFault::none;
+}
+
+}  // namespace rotordem::core::detail

@@ -1,0 +1,22 @@
+include(GoogleTest)
+
+add_library(rotordem_test_scenes INTERFACE)
+target_include_directories(rotordem_test_scenes INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_executable(core_tests
+  contact_test.cc
+  jeffcott_test.cc
+  oil_film_test.cc
+  rub_jeffcott_test.cc
+  torsion_test.cc
+)
+target_link_libraries(core_tests PRIVATE rotordem_core rotordem_test_scenes GTest::gtest_main
+  rotordem_warnings)
+gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# Its own binary: it replaces the global operator new to count allocations.
+add_executable(core_allocation_tests allocation_test.cc)
+target_compile_options(core_allocation_tests PRIVATE -Wno-mismatched-new-delete)
+target_link_libraries(core_allocation_tests PRIVATE rotordem_core rotordem_test_scenes
+  GTest::gtest_main rotordem_warnings)
+gtest_discover_tests(core_allocation_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
