@@ -1,4 +1,10 @@
 # rotordem_analysis: motion analysis on sampled trajectories (std + Eigen only).
-add_library(rotordem_analysis INTERFACE)
-target_include_directories(rotordem_analysis INTERFACE ${PROJECT_SOURCE_DIR})
-target_link_libraries(rotordem_analysis INTERFACE Eigen3::Eigen)
+add_library(rotordem_analysis STATIC
+  common.cc
+  fft.cc
+  fraction.cc
+  spectrum.cc
+  wasserstein.cc
+)
+target_include_directories(rotordem_analysis PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rotordem_analysis PUBLIC Eigen3::Eigen PRIVATE rotordem_warnings)

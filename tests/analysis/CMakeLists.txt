@@ -1,0 +1,12 @@
+# Motion-analysis tests: signals with known answers (maps, flows integrated in the tests).
+include(GoogleTest)
+
+add_executable(analysis_tests
+  fft_test.cc
+  fraction_test.cc
+  signals.cc
+  spectrum_test.cc
+  wasserstein_test.cc
+)
+target_link_libraries(analysis_tests PRIVATE GTest::gtest_main rotordem_analysis rotordem_warnings)
+gtest_discover_tests(analysis_tests)
