@@ -3,8 +3,10 @@ add_library(rotordem_analysis STATIC
   common.cc
   fft.cc
   fraction.cc
+  lyapunov.cc
   spectrum.cc
   wasserstein.cc
+  zero_one.cc
 )
 target_include_directories(rotordem_analysis PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rotordem_analysis PUBLIC Eigen3::Eigen PRIVATE rotordem_warnings)

@@ -4,9 +4,11 @@ include(GoogleTest)
 add_executable(analysis_tests
   fft_test.cc
   fraction_test.cc
+  lyapunov_test.cc
   signals.cc
   spectrum_test.cc
   wasserstein_test.cc
+  zero_one_test.cc
 )
 target_link_libraries(analysis_tests PRIVATE GTest::gtest_main rotordem_analysis rotordem_warnings)
 gtest_discover_tests(analysis_tests)
