@@ -4,6 +4,7 @@ add_library(rotordem_analysis STATIC
   fft.cc
   fraction.cc
   lyapunov.cc
+  poincare.cc
   spectrum.cc
   wasserstein.cc
   zero_one.cc

@@ -5,6 +5,7 @@ add_executable(analysis_tests
   fft_test.cc
   fraction_test.cc
   lyapunov_test.cc
+  poincare_test.cc
   signals.cc
   spectrum_test.cc
   wasserstein_test.cc
