@@ -1,5 +1,6 @@
 # rotordem_analysis: motion analysis on sampled trajectories (std + Eigen only).
 add_library(rotordem_analysis STATIC
+  classify.cc
   common.cc
   fft.cc
   fraction.cc

@@ -2,6 +2,7 @@
 include(GoogleTest)
 
 add_executable(analysis_tests
+  classify_test.cc
   fft_test.cc
   fraction_test.cc
   lyapunov_test.cc
