@@ -3,7 +3,7 @@
 // change of the P1 orbit found by shooting, and the long-run regime at the test speeds).
 //
 // Usage: reference_floquet [--reading A|B] [--from RPM --to RPM --step RPM]
-//                          [--steps-per-rev N] [--no-regimes] [--with-points]
+//                          [--steps-per-rev N] [--no-regimes] [--no-sweep] [--with-points]
 //                          [--regime-speeds RPM,RPM,...] [--transient-revs N] [--record-revs N]
 #include <cmath>
 #include <cstdlib>
@@ -36,13 +36,14 @@ struct Arguments {
   RegimeOptions regime;
   std::vector<double> regime_speeds_rpm = kDefaultRegimeSpeedsRpm;
   bool regimes = true;
+  bool run_sweep = true;
   bool with_points = false;
 };
 
 [[noreturn]] void usage(const std::string& message) {
   std::cerr << "reference_floquet: " << message << "\n"
             << "usage: reference_floquet [--reading A|B] [--from RPM --to RPM --step RPM]\n"
-            << "       [--steps-per-rev N] [--no-regimes] [--with-points]\n"
+            << "       [--steps-per-rev N] [--no-regimes] [--no-sweep] [--with-points]\n"
             << "       [--regime-speeds RPM,RPM,...] [--transient-revs N] [--record-revs N]\n";
   std::exit(2);
 }
@@ -92,6 +93,8 @@ Arguments parse(int argc, char** argv) {
         a.regime_speeds_rpm.push_back(parse_double(flag, item.c_str()));
     } else if (flag == "--no-regimes") {
       a.regimes = false;
+    } else if (flag == "--no-sweep") {
+      a.run_sweep = false;
     } else if (flag == "--with-points") {
       a.with_points = true;
     } else {
@@ -340,7 +343,7 @@ int main(int argc, char** argv) {
       {"static_eccentricity", hopf.found ? ordered_json(hopf.eccentricity) : ordered_json()},
       {"whirl_ratio", hopf.found ? ordered_json(hopf.whirl_ratio) : ordered_json()}};
 
-  out["period1_sweep"] = sweep_json(rig, args);
+  if (args.run_sweep) out["period1_sweep"] = sweep_json(rig, args);
   if (args.regimes) {
     out["regime_settings"] = {
         {"steps_per_rev", args.regime.steps_per_rev},

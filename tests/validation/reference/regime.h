@@ -21,7 +21,8 @@ struct RegimeOptions {
   double period_tolerance = 1e-6;  // [units of C and C omega]
   double kick = 0.01;              // initial x offset from the static equilibrium [units of C]
   int lyapunov_settle_revs = 100;  // separation aligns with the leading direction first
-  int lyapunov_revs = 1000;        // averaging window of the Lyapunov estimate
+  // Averaging window of the Lyapunov estimate; 1000 revs leave ~+-5e-3/rev of noise near chaos.
+  int lyapunov_revs = 4000;
   double lyapunov_separation = 1e-9;
   double distinct_tolerance = 1e-4;  // Poincare points closer than this count as one
 };
