@@ -12,6 +12,7 @@ add_library(rotordem_core STATIC
   shaft_beam.cc
   shaft_reduction.cc
   simulate.cc
+  sweep.cc
   stability.cc
   workspace.cc
 )

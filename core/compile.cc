@@ -88,6 +88,11 @@ struct Compiler {
     return it->second;
   }
   bool moving(int e) const { return elements[e].support.kind != SupportKind::fixed; }
+  double body_mass_of(int e) const {
+    const Model& m = *model;
+    if (m.dof[e] < 0 || m.inv_inertia.size() == 0) return elements[e].mass;
+    return 1.0 / m.inv_inertia[m.dof[e]];
+  }
 
   void index_elements() {
     for (std::size_t i = 0; i < elements.size(); ++i) {
@@ -315,11 +320,47 @@ struct Compiler {
     return bounds.size() - 2;
   }
 
+  // Rigid bending links join elements into one body: union-find over the links.
+  std::vector<int> body;  // representative element of each element's body
+  int find(int e) { return body[e] == e ? e : body[e] = find(body[e]); }
+
+  void rigid_bodies() {
+    body.resize(elements.size());
+    for (std::size_t e = 0; e < elements.size(); ++e) body[e] = static_cast<int>(e);
+    for (std::size_t i = 0; i < scene.bending_links.size(); ++i) {
+      const BendingLinkDesc& l = scene.bending_links[i];
+      if (!l.rigid) continue;
+      auto a = index.find(l.a), b = index.find(l.b);
+      if (a == index.end() || b == index.end() || a->second == b->second) continue;  // reported later
+      const int ra = find(a->second), rb = find(b->second);
+      if (ra == rb) continue;
+      body[std::max(ra, rb)] = std::min(ra, rb);
+    }
+    for (std::size_t e = 0; e < elements.size(); ++e) {
+      const int r = find(static_cast<int>(e));
+      if (r == static_cast<int>(e)) continue;
+      const ElementDesc& a = elements[r];
+      const ElementDesc& b = elements[e];
+      if (a.support.kind != SupportKind::free || b.support.kind != SupportKind::free) {
+        error(element_pointer[e] + "/support",
+              "\"" + b.name + "\" is rigidly linked to \"" + a.name +
+                  "\": a rigid body's elements must all be free (put a support spring on a "
+                  "flexible link instead)");
+      }
+      if (a.initial_position != b.initial_position || a.initial_velocity != b.initial_velocity) {
+        error(element_pointer[e] + "/initial_position",
+              "\"" + b.name + "\" is rigidly linked to \"" + a.name +
+                  "\" and must start at the same position and velocity");
+      }
+    }
+  }
+
   void layout() {
     Model& m = *model;
     m.num_elements = static_cast<int>(elements.size());
     int next = 0;
-    for (const ElementDesc& e : elements) {
+    for (std::size_t i = 0; i < elements.size(); ++i) {
+      const ElementDesc& e = elements[i];
       m.element_names.push_back(e.name);
       m.shape.push_back(e.shape);
       m.spin.push_back(e.spin);
@@ -327,11 +368,14 @@ struct Compiler {
       m.polar_inertia.push_back(e.polar_inertia);
       m.radius.push_back(e.radius);
       m.rest_position.push_back(e.initial_position);
-      if (e.support.kind != SupportKind::fixed) {
+      const int r = body.empty() ? static_cast<int>(i) : find(static_cast<int>(i));
+      if (e.support.kind == SupportKind::fixed) {
+        m.dof.push_back(-1);
+      } else if (r != static_cast<int>(i)) {
+        m.dof.push_back(m.dof[r]);  // same body as an earlier element
+      } else {
         m.dof.push_back(next);
         next += 2;
-      } else {
-        m.dof.push_back(-1);
       }
     }
     m.num_translational_dof = next;
@@ -350,13 +394,18 @@ struct Compiler {
     m.dof_element.assign(next, -1);
     m.q0 = Eigen::VectorXd::Zero(next);
     m.v0 = Eigen::VectorXd::Zero(next);
+    std::vector<double> body_mass(next, 0.0);
+    for (int e = 0; e < m.num_elements; ++e) {
+      if (m.dof[e] >= 0) body_mass[m.dof[e]] += elements[e].mass;
+    }
     for (int e = 0; e < m.num_elements; ++e) {
       const ElementDesc& d = elements[e];
-      if (m.dof[e] >= 0) {
+      if (m.dof[e] >= 0 && m.dof_element[m.dof[e]] < 0) {
         const int i = m.dof[e];
-        m.inv_inertia[i] = m.inv_inertia[i + 1] = 1.0 / d.mass;
-        m.gravity_force[i] = d.mass * scene.gravity[0];
-        m.gravity_force[i + 1] = d.mass * scene.gravity[1];
+        const double mass = body_mass[i];
+        m.inv_inertia[i] = m.inv_inertia[i + 1] = mass > 0.0 ? 1.0 / mass : 0.0;
+        m.gravity_force[i] = mass * scene.gravity[0];
+        m.gravity_force[i + 1] = mass * scene.gravity[1];
         m.dof_element[i] = m.dof_element[i + 1] = e;
         m.q0[i] = d.initial_position[0];
         m.q0[i + 1] = d.initial_position[1];
@@ -393,6 +442,13 @@ struct Compiler {
       if (a == b) {
         error(p + "/b", "a bending link needs two different elements");
         continue;
+      }
+      if (l.rigid) {
+        if (!moving(a) || !moving(b)) {
+          error(p + "/rigid", "a rigid link needs two free elements (to hold an element fixed, "
+                              "make it fixed)");
+        }
+        continue;  // joined into one body by rigid_bodies()
       }
       if (!moving(a) && !moving(b)) {
         warning(p, "both ends are fixed: the link carries no force");
@@ -484,10 +540,12 @@ struct Compiler {
     c.linear_k = law.linear_stiffness;
     // Tangential/normal stiffness ratio of Hertz-Mindlin, K_s/S_n = 4 G*/E*.
     c.linear_ks = 4.0 * g_star / c.effective_modulus * law.linear_stiffness;
+    // Bodies, not elements, collide: a disk rigidly linked to a rotor brings the rotor's mass.
+    const double mi = body_mass_of(inner), mo = body_mass_of(outer);
     if (moving(inner) && moving(outer)) {
-      c.effective_mass = ei.mass * eo.mass / (ei.mass + eo.mass);
+      c.effective_mass = mi * mo / (mi + mo);
     } else {
-      c.effective_mass = moving(inner) ? ei.mass : eo.mass;
+      c.effective_mass = moving(inner) ? mi : mo;
     }
     c.restitution = law.restitution;
     const double ln_e = std::log(law.restitution);
@@ -693,6 +751,7 @@ CompileResult compile(const Scene& scene) {
   }
   c.check_elements();
   c.check_drive();
+  c.rigid_bodies();
   c.layout();
   c.compile_links();
   c.compile_contacts();

@@ -106,7 +106,8 @@ struct Model {
   std::vector<double> polar_inertia;  // [kg m^2]
   std::vector<double> radius;         // [m]
   std::vector<Vec2> rest_position;    // [m] anchor of fixed and spring-supported elements
-  std::vector<int> dof;               // q index of x (y = dof + 1), -1 if fixed
+  std::vector<int> dof;               // q index of x (y = dof + 1), -1 if fixed; elements of
+                                      // one rigid body (rigid bending links) share it
   std::vector<int> spin_dof;          // q index of the spin angle, -1 unless spin == free
 
   // ---- generalized coordinates ----

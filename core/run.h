@@ -25,6 +25,8 @@ enum class IntegratorKind {
 struct OutputRequest {
   std::vector<std::string> orbit_elements;     // elements whose orbit time series is stored
   int orbit_decimation = 1;                    // keep every n-th step of the orbit series
+  int orbit_samples_per_revolution = 0;        // > 0: overrides orbit_decimation so that about
+                                               // this many samples per revolution are kept
   std::vector<std::string> poincare_elements;  // once-per-revolution samples of these elements
   bool contact_forces = false;                 // per-contact force series (every decimated step)
   bool bearing_forces = false;                 // per-bearing oil-film force series
@@ -106,6 +108,7 @@ struct RunResult {
   double speed_rpm = 0.0;
   double dt = 0.0;                     // [s] (initial step for adaptive methods)
   int steps_per_revolution = 0;
+  std::string step_limited_by;         // interaction that set the automatic step
   std::int64_t steps = 0;
   std::int64_t force_evaluations = 0;
   double record_start_time = 0.0;      // [s]

@@ -60,10 +60,13 @@ struct ElementDesc {
 };
 
 // Bending spring-damper K_E-C_E between the centres of two shaft elements (paper eq. 27-29).
+// With rigid = true the two elements move as one body in the plane (a rigid rotor: the
+// limit K_E -> infinity without its stiffness); stiffness and damping are then not used.
 struct BendingLinkDesc {
   std::string a, b;
   double stiffness = 0.0;  // K_E [N/m]
   double damping = 0.0;    // C_E [N s/m]
+  bool rigid = false;
 };
 
 // Torsion spring-damper K_G-C_G between the spins of two shaft elements (paper eq. 32).

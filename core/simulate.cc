@@ -52,8 +52,12 @@ const char* refine_name(RefineReason r) {
 // Series, samples and statistics of the recorded window.
 class Recorder {
  public:
-  Recorder(const Model& m, const RunConfig& cfg, RunResult& r) : m_(m), r_(r) {
+  Recorder(const Model& m, const RunConfig& cfg, int steps_per_revolution, RunResult& r)
+      : m_(m), r_(r) {
     decimation_ = std::max(1, cfg.outputs.orbit_decimation);
+    if (cfg.outputs.orbit_samples_per_revolution > 0 && steps_per_revolution > 0) {
+      decimation_ = std::max(1, steps_per_revolution / cfg.outputs.orbit_samples_per_revolution);
+    }
     for (const std::string& name : cfg.outputs.orbit_elements) {
       const int e = m.element_index(name);
       if (e >= 0) orbit_.push_back(e);
@@ -62,6 +66,7 @@ class Recorder {
       const int e = m.element_index(name);
       if (e >= 0) poincare_.push_back(e);
     }
+    samples_per_rev_ = cfg.outputs.orbit_samples_per_revolution;
     contacts_ = cfg.outputs.contact_forces;
     bearings_ = cfg.outputs.bearing_forces;
     clear();
@@ -92,6 +97,11 @@ class Recorder {
     rub_.assign(m_.contacts.size(), {});
     steps_ = 0;
     recorded_time_ = 0.0;
+  }
+
+  // After a refinement: keep about the same number of samples per revolution.
+  void retune(int steps_per_revolution) {
+    if (samples_per_rev_ > 0) decimation_ = std::max(1, steps_per_revolution / samples_per_rev_);
   }
 
   // The state at the start of the window (orbit sample only).
@@ -214,6 +224,7 @@ class Recorder {
   const Model& m_;
   RunResult& r_;
   int decimation_ = 1;
+  int samples_per_rev_ = 0;
   std::vector<int> orbit_, poincare_;
   bool contacts_ = false, bearings_ = false;
   std::vector<Rub> rub_;
@@ -285,6 +296,7 @@ RunResult simulate(const Model& m, const RunConfig& cfg, const State* start, con
     }
   } else {
     const StepLimits lim = estimate_step(m, omega, safety);
+    r.step_limited_by = lim.limited_by;
     if (revolving) {
       const double n = std::isfinite(lim.dt) ? std::ceil(period / lim.dt) : 0.0;
       spr = static_cast<int>(std::min(std::max<double>(n, cfg.min_steps_per_revolution),
@@ -302,8 +314,9 @@ RunResult simulate(const Model& m, const RunConfig& cfg, const State* start, con
 
   State s = start ? *start : initial_state(m, cfg);
   State backup = s;
-  const bool resume = start != nullptr && start->v_half.size() == m.num_dof;
-  start_integration(m, kind, dt_nominal, s, ws, resume);
+  // A given start state may come from another speed or step: the leapfrog's half-step
+  // velocity is always rebuilt from (q, v) (second-order start).
+  start_integration(m, kind, dt_nominal, s, ws, false);
   auto apply_bounds = [&](double dt) {
     const ResolutionBounds b = resolution_bounds(m, omega, dt, safety);
     ws.film_eccentricity_bound = b.film_eccentricity;
@@ -337,7 +350,7 @@ RunResult simulate(const Model& m, const RunConfig& cfg, const State* start, con
     return r;
   }
 
-  Recorder rec(m, cfg, r);
+  Recorder rec(m, cfg, spr, r);
   r.record_start_time = s.t;
   double seg_t0 = s.t, seg_dt = dt_nominal;
   std::int64_t seg_step0 = s.step;
@@ -464,6 +477,7 @@ RunResult simulate(const Model& m, const RunConfig& cfg, const State* start, con
           dt_nominal = std::min(0.5 * dt_nominal, wanted);
         }
         apply_bounds(dt_nominal);
+        rec.retune(spr);
         r.warnings.push_back("step refined at t = " + fmt(s.t) + " s (" + refine_name(why) + ", " +
                              where + "): dt " + fmt(old_dt) + " -> " + fmt(dt_nominal) + " s");
         if (recording) {  // every recorded sample must come from the final step

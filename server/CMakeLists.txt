@@ -5,6 +5,9 @@ if(ROTORDEM_BUILD_SERVER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/http/CMakeLists.
 endif()
 
 add_executable(rotordem
+  cli_args.cc
+  cli_simulate.cc
+  cli_sweep.cc
   main.cc
 )
 target_link_libraries(rotordem PRIVATE rotordem_api rotordem_core rotordem_warnings)

@@ -1,0 +1,237 @@
+#include "api/sweep_output.h"
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "api/result_hdf5.h"
+#include "api/result_json.h"
+
+namespace rotordem::api {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+nlohmann::json finite_or_null(double x) {
+  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+}
+
+template <class T>
+nlohmann::json optional_json(const std::optional<T>& v) {
+  if (!v) return nullptr;
+  if constexpr (std::is_floating_point_v<T>) return finite_or_null(*v);
+  return *v;
+}
+
+const char* plane_name(core::PoincarePlane p) {
+  switch (p) {
+    case core::PoincarePlane::x_y:
+      return "x_y";
+    case core::PoincarePlane::x_vx:
+      return "x_vx";
+    case core::PoincarePlane::y_vy:
+      return "y_vy";
+  }
+  return "x_y";
+}
+
+nlohmann::json evidence_json(const core::analysis::Evidence& e) {
+  nlohmann::json components = nlohmann::json::array();
+  for (const core::analysis::SpectralPeak& p : e.components) {
+    components.push_back({{"label", p.label},
+                          {"fraction_of_running_speed", finite_or_null(p.fraction)},
+                          {"frequency_hz", finite_or_null(p.frequency)},
+                          {"amplitude", finite_or_null(p.amplitude)},
+                          {"nearest_fraction", std::to_string(p.nearest.p) + "/" + std::to_string(p.nearest.q)},
+                          {"on_fraction", p.on_fraction}});
+  }
+  return {{"num_points", e.num_points},
+          {"period_candidate", e.period_candidate},
+          {"period_mismatch", finite_or_null(e.period_mismatch)},
+          {"period_tolerance", finite_or_null(e.period_tolerance)},
+          {"transient", e.transient},
+          {"contraction_rate", finite_or_null(e.contraction_rate)},
+          {"revolutions_to_converge", finite_or_null(e.revolutions_to_converge)},
+          {"num_clusters", e.num_clusters},
+          {"cluster_spread", finite_or_null(e.cluster_spread)},
+          {"cluster_radius", finite_or_null(e.cluster_radius)},
+          {"cluster_period", e.cluster_period},
+          {"rotation_number", optional_json(e.rotation_number)},
+          {"on_closed_curve", optional_json(e.on_closed_curve)},
+          {"lyapunov_per_revolution", optional_json(e.lle)},
+          {"lyapunov_spread", optional_json(e.lle_spread)},
+          {"lyapunov_standard_error", optional_json(e.lle_standard_error)},
+          {"zero_one_k", optional_json(e.k)},
+          {"spectrum_components", components},
+          {"broadband_floor_db", optional_json(e.broadband_floor_db)},
+          {"notes", e.notes},
+          {"units", {{"period_mismatch", "clearance (nondimensional state)"},
+                     {"lyapunov_per_revolution", "1/rev"},
+                     {"zero_one_k", "-"}}}};
+}
+
+nlohmann::json speed_json(const core::SpeedResult& s) {
+  const core::analysis::Classification& c = s.classification;
+  nlohmann::json poincare = nlohmann::json::object();
+  for (const core::PoincareSeries& p : s.run.poincare) {
+    poincare[p.element] = {{"x", p.x}, {"y", p.y}, {"vx", p.vx}, {"vy", p.vy},
+                           {"units", {{"x", "m"}, {"y", "m"}, {"vx", "m/s"}, {"vy", "m/s"}}}};
+  }
+  return {{"rpm", s.speed_rpm},
+          {"regime", c.regime.empty() ? nlohmann::json(nullptr) : nlohmann::json(c.regime)},
+          {"period", c.period},
+          {"confidence", finite_or_null(c.confidence)},
+          {"classification_status", core::analysis::to_string(c.status)},
+          {"classification_reason", c.reason},
+          {"observed_element", s.observed_element},
+          {"length_scale_m", finite_or_null(s.length_scale)},
+          {"transient_revolutions", finite_or_null(s.transient_revolutions)},
+          {"transient_converged", s.transient_converged},
+          {"evidence", evidence_json(c.evidence)},
+          {"run", run_summary_to_json(s.run)},
+          {"poincare", poincare}};
+}
+
+// ---- small HDF5 helpers for the sweep group ----
+
+void write_doubles(H5::Group& g, const std::string& name, const std::vector<double>& v,
+                   const std::string& units) {
+  const hsize_t n = v.size();
+  H5::DataSpace space(1, &n);
+  H5::DataSet ds = g.createDataSet(name, H5::PredType::IEEE_F64LE, space);
+  if (n > 0) ds.write(v.data(), H5::PredType::NATIVE_DOUBLE);
+  H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
+  H5::Attribute a = ds.createAttribute("units", st, H5::DataSpace(H5S_SCALAR));
+  a.write(st, units);
+}
+
+void write_ints(H5::Group& g, const std::string& name, const std::vector<int>& v,
+                const std::string& units) {
+  const hsize_t n = v.size();
+  H5::DataSpace space(1, &n);
+  H5::DataSet ds = g.createDataSet(name, H5::PredType::STD_I32LE, space);
+  if (n > 0) ds.write(v.data(), H5::PredType::NATIVE_INT);
+  H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
+  H5::Attribute a = ds.createAttribute("units", st, H5::DataSpace(H5S_SCALAR));
+  a.write(st, units);
+}
+
+void write_strings(H5::Group& g, const std::string& name, const std::vector<std::string>& v,
+                   const std::string& units) {
+  const hsize_t n = v.size();
+  H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
+  st.setCset(H5T_CSET_UTF8);
+  H5::DataSpace space(1, &n);
+  H5::DataSet ds = g.createDataSet(name, st, space);
+  std::vector<const char*> ptrs;
+  for (const std::string& s : v) ptrs.push_back(s.c_str());
+  if (n > 0) ds.write(ptrs.data(), st);
+  H5::StrType ut(H5::PredType::C_S1, H5T_VARIABLE);
+  H5::Attribute a = ds.createAttribute("units", ut, H5::DataSpace(H5S_SCALAR));
+  a.write(ut, units);
+}
+
+void write_string_attr(H5::H5Object& o, const std::string& name, const std::string& value) {
+  H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
+  st.setCset(H5T_CSET_UTF8);
+  H5::Attribute a = o.createAttribute(name, st, H5::DataSpace(H5S_SCALAR));
+  a.write(st, value);
+}
+
+void write_double_attr(H5::H5Object& o, const std::string& name, double value) {
+  H5::Attribute a = o.createAttribute(name, H5::PredType::IEEE_F64LE, H5::DataSpace(H5S_SCALAR));
+  a.write(H5::PredType::NATIVE_DOUBLE, &value);
+}
+
+void write_sweep_group(H5::Group& root, const core::JobDesc& job, const core::SweepResult& r) {
+  H5::Group g = root.createGroup("sweep");
+  write_string_attr(g, "plane", plane_name(job.analysis.plane));
+  write_string_attr(g, "start", job.sweep.start == core::SweepStart::cold ? "cold" : "continuation");
+  write_string_attr(g, "direction", job.sweep.direction == core::SweepDirection::up ? "up" : "down");
+  write_double_attr(g, "wall_time_s", r.wall_time_s);
+  write_double_attr(g, "threads", r.threads);
+  std::vector<double> rpm, confidence, lle, lle_se, k, transient, scale;
+  std::vector<int> period, converged, run_index;
+  std::vector<std::string> regime, observed, analysis;
+  std::vector<double> b_rpm, b_x, b_y, b_vx, b_vy;
+  for (std::size_t i = 0; i < r.speeds.size(); ++i) {
+    const core::SpeedResult& s = r.speeds[i];
+    const core::analysis::Classification& c = s.classification;
+    rpm.push_back(s.speed_rpm);
+    regime.push_back(c.regime);
+    period.push_back(c.period);
+    confidence.push_back(c.confidence);
+    lle.push_back(c.evidence.lle.value_or(kNaN));
+    lle_se.push_back(c.evidence.lle_standard_error.value_or(kNaN));
+    k.push_back(c.evidence.k.value_or(kNaN));
+    transient.push_back(s.transient_revolutions);
+    converged.push_back(s.transient_converged ? 1 : 0);
+    scale.push_back(s.length_scale);
+    observed.push_back(s.observed_element);
+    analysis.push_back(speed_json(s).dump());
+    for (const core::PoincareSeries& p : s.run.poincare) {
+      if (p.element != s.observed_element) continue;
+      for (std::size_t j = 0; j < p.x.size(); ++j) {
+        run_index.push_back(static_cast<int>(i));
+        b_rpm.push_back(s.speed_rpm);
+        b_x.push_back(p.x[j]);
+        b_y.push_back(p.y[j]);
+        b_vx.push_back(p.vx[j]);
+        b_vy.push_back(p.vy[j]);
+      }
+    }
+  }
+  write_doubles(g, "speed_rpm", rpm, "rpm");
+  write_strings(g, "regime", regime, "");
+  write_ints(g, "period", period, "-");
+  write_doubles(g, "confidence", confidence, "-");
+  write_doubles(g, "lyapunov_per_revolution", lle, "1/rev");
+  write_doubles(g, "lyapunov_standard_error", lle_se, "1/rev");
+  write_doubles(g, "zero_one_k", k, "-");
+  write_doubles(g, "transient_revolutions", transient, "rev");
+  write_ints(g, "transient_converged", converged, "-");
+  write_doubles(g, "length_scale", scale, "m");
+  write_strings(g, "observed_element", observed, "");
+  write_strings(g, "analysis_json", analysis, "JSON (see sweep_summary_json)");
+  H5::Group b = g.createGroup("bifurcation");
+  write_string_attr(b, "description",
+                    "Poincare points of each speed's observed element, one row per point");
+  write_ints(b, "run_index", run_index, "-");
+  write_doubles(b, "speed_rpm", b_rpm, "rpm");
+  write_doubles(b, "x", b_x, "m");
+  write_doubles(b, "y", b_y, "m");
+  write_doubles(b, "vx", b_vx, "m/s");
+  write_doubles(b, "vy", b_vy, "m/s");
+}
+
+}  // namespace
+
+nlohmann::json sweep_summary_json(const core::JobDesc& job, const core::SweepResult& result) {
+  nlohmann::json speeds = nlohmann::json::array();
+  for (const core::SpeedResult& s : result.speeds) speeds.push_back(speed_json(s));
+  return {{"name", job.name},
+          {"speeds", speeds},
+          {"warnings", result.warnings},
+          {"threads", result.threads},
+          {"wall_time_s", result.wall_time_s},
+          {"cancelled", result.cancelled},
+          {"plane", plane_name(job.analysis.plane)}};
+}
+
+void write_sweep_hdf5(const std::string& path, const nlohmann::json& job_document,
+                      const core::JobDesc& job, const core::SweepResult& result) {
+  write_file_atomically(path, [&](H5::H5File& file) {
+    H5::Group root = file.openGroup("/");
+    write_scene(root, job.scene);
+    write_strings(root, "job", {job_document.dump(2)}, "JSON");
+    for (std::size_t k = 0; k < result.speeds.size(); ++k) {
+      H5::Group run = create_run_group(root, k);
+      write_run(run, result.speeds[k].run);
+    }
+    write_sweep_group(root, job, result);
+  });
+}
+
+}  // namespace rotordem::api

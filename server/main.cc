@@ -1,0 +1,43 @@
+// rotordem: the command-line entry point (simulate, sweep, validate, modes, serve).
+#include <cstring>
+#include <iostream>
+#include <string>
+
+#include "server/cli_commands.h"
+#ifdef ROTORDEM_WITH_SERVER
+#include "server/http/serve.h"
+#endif
+
+namespace {
+
+constexpr const char* kUsage = R"(rotordem - nonlinear rotor dynamics with a discrete element model
+
+Usage: rotordem <command> [options]
+
+Commands:
+  simulate SCENE.json   run one scene at one speed; orbits, contact forces, Poincare samples
+  sweep JOB.json        run a job over a speed range and classify the motion at each speed
+  validate FILE.json    check a scene or a job document and print every error
+  serve                 start the HTTP service (job queue, worker pool, JSON and HDF5 results)
+
+Run `rotordem <command> --help` for the options of a command.
+Exit codes: 0 ok, 1 invalid input, 2 usage error, 3 run diverged, 4 output not written.
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
+    std::cout << kUsage;
+    return argc < 2 ? rotordem::cli::kExitUsage : rotordem::cli::kExitOk;
+  }
+  const std::string command = argv[1];
+  if (command == "simulate") return rotordem::cli::simulate_main(argc, argv);
+  if (command == "sweep") return rotordem::cli::sweep_main(argc, argv);
+  if (command == "validate") return rotordem::cli::validate_main(argc, argv);
+#ifdef ROTORDEM_WITH_SERVER
+  if (command == "serve") return rotordem::server::serve_main(argc, argv);
+#endif
+  std::cerr << "rotordem: unknown command \"" << command << "\"\n\n" << kUsage;
+  return rotordem::cli::kExitUsage;
+}
