@@ -5,6 +5,7 @@ add_library(rotordem_core STATIC
   compile.cc
   drive.cc
   dynamics.cc
+  floquet.cc
   integrators/integrator.cc
   integrators/leapfrog.cc
   integrators/rk4.cc

@@ -29,3 +29,11 @@ gtest_discover_tests(validation_reference_tests TEST_FILTER "-*Slow.*" DISCOVERY
   PROPERTIES LABELS validation)
 gtest_discover_tests(validation_reference_tests TEST_FILTER "*Slow.*" DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS slow)
+
+# The DEM (core + api) against the reference: same rig, period-doubling speed and regimes.
+add_executable(validation_dem_tests dem_vs_reference_test.cc)
+target_link_libraries(validation_dem_tests PRIVATE rotordem_api rotordem_core rotordem_reference
+  GTest::gtest_main rotordem_warnings)
+target_compile_definitions(validation_dem_tests PRIVATE ROTORDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(validation_dem_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation
+  TIMEOUT 600)
