@@ -225,7 +225,14 @@ void write_sweep_hdf5(const std::string& path, const nlohmann::json& job_documen
   write_file_atomically(path, [&](H5::H5File& file) {
     H5::Group root = file.openGroup("/");
     write_scene(root, job.scene);
-    write_strings(root, "job", {job_document.dump(2)}, "JSON");
+    {
+      H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
+      st.setCset(H5T_CSET_UTF8);
+      H5::DataSet ds = root.createDataSet("job", st, H5::DataSpace(H5S_SCALAR));
+      ds.write(job_document.dump(2), st);
+      write_string_attr(ds, "content_type", "application/json");
+      write_string_attr(ds, "units", "");
+    }
     for (std::size_t k = 0; k < result.speeds.size(); ++k) {
       H5::Group run = create_run_group(root, k);
       write_run(run, result.speeds[k].run);

@@ -23,6 +23,10 @@ constexpr double kTwoPi = 2.0 * std::numbers::pi;
 constexpr int kConvergenceWindow = 128;
 // ... looked at every this many revolutions (converged() clusters the window: O(window^2)).
 constexpr int kConvergenceStride = 16;
+// A window without period whose best Period-n mismatch is within this factor of the tolerance
+// is nearly periodic: a slowly converging orbit next to a flip (multiplier ~ -1), not a torus
+// or chaos. The monitor keeps it running instead of calling it stationary.
+constexpr double kNearlyPeriodicFactor = 1e3;
 // Orbit samples per revolution for the spectrum (physics.md §5.2(c): >= 8).
 constexpr int kSpectrumSamplesPerRevolution = 16;
 // Benettin settings per speed, in revolutions: shorter than physics.md's 100 + 1000 because it
@@ -192,6 +196,10 @@ SpeedResult run_speed(const JobDesc& job, const Model& m, double rpm, const Stat
       Eigen::MatrixXd pts(kConvergenceWindow, 4);
       for (int k = 0; k < kConvergenceWindow; ++k) pts.row(k) = window[k].transpose();
       const analysis::ConvergenceCheck c = analysis::converged(pts, po);
+      if (c.verdict == analysis::ConvergenceVerdict::stationary &&
+          c.mismatch < kNearlyPeriodicFactor * po.tolerance) {
+        return false;  // nearly periodic: still converging
+      }
       if (c.converged) out.transient_converged = true;
       return c.converged;
     };

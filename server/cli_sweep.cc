@@ -97,9 +97,9 @@ class ProgressBar {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     const double eta = done > 0 ? elapsed * (total - done) / done : 0.0;
     std::cerr << "\r[" << std::string(filled, '#') << std::string(kWidth - filled, '.') << "] "
-              << done << "/" << total << " speeds, last " << rpm << " rpm, " << std::fixed
-              << std::setprecision(1) << elapsed << " s elapsed, ~" << eta << " s left   "
-              << std::defaultfloat << std::flush;
+              << done << "/" << total << " speeds, last " << std::fixed << std::setprecision(0)
+              << rpm << " rpm, " << std::setprecision(1) << elapsed << " s elapsed, ~" << eta
+              << " s left   " << std::defaultfloat << std::setprecision(6) << std::flush;
     if (done == total) std::cerr << "\n";
   }
 

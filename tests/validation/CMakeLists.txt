@@ -37,3 +37,11 @@ target_link_libraries(validation_dem_tests PRIVATE rotordem_api rotordem_core ro
 target_compile_definitions(validation_dem_tests PRIVATE ROTORDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(validation_dem_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation
   TIMEOUT 600)
+
+# The bundled job's regimes (golden) and thread-count determinism.
+add_executable(validation_sweep_tests sweep_regression_test.cc)
+target_link_libraries(validation_sweep_tests PRIVATE rotordem_api rotordem_core
+  GTest::gtest_main rotordem_warnings)
+target_compile_definitions(validation_sweep_tests PRIVATE ROTORDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(validation_sweep_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation
+  TIMEOUT 600)
