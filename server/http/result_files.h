@@ -1,0 +1,79 @@
+// A job's files under DATA/jobs/<id>/ and how the server reads them.
+//
+//   result.h5     the whole job (api::write_sweep_hdf5: /runs/<k>/... per speed, /sweep)
+//   summary.json  GET /v1/jobs/{id}/result: api::sweep_summary_json plus links to the series
+//
+// Series slices are hyperslab reads of /runs/<k>/{orbit,poincare,contacts}/<name>/<column>:
+// only the selected samples are read, never a whole dataset. The HDF5 C++ API is not
+// thread-safe, so every read holds api::hdf5_mutex() (as the writers do).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+
+#include <nlohmann/json.hpp>
+
+#include "core/job.h"
+
+namespace rotordem::server {
+
+inline constexpr std::string_view kResultFileName = "result.h5";
+inline constexpr std::string_view kSummaryFileName = "summary.json";
+
+std::filesystem::path job_directory(const std::filesystem::path& jobs_dir, const std::string& id);
+
+// Writes `bytes` to `path` under a temporary name in the same directory, fsyncs it, renames it
+// and fsyncs the directory: `path` holds the old file or the whole new one, never a part.
+void write_file_durably(const std::filesystem::path& path, std::string_view bytes);
+
+// Start-up clean-up of DATA/jobs: removes temporary files left by a crash mid-write and the
+// directories of jobs the store no longer has (a delete interrupted between the two steps).
+// Returns the number of entries removed.
+int remove_stale_files(const std::filesystem::path& jobs_dir,
+                       const std::vector<std::string>& known_ids);
+
+// The document served by GET /v1/jobs/{id}/result: api::sweep_summary_json with the job's id,
+// and in each speed its index and the links to its series.
+nlohmann::json result_document(const std::string& id, const nlohmann::json& summary);
+
+enum class SeriesKind { orbit, poincare, contact_forces };
+std::optional<SeriesKind> parse_series_kind(std::string_view path_segment);
+std::string_view to_string(SeriesKind kind);  // the path segment
+
+struct SliceRequest {
+  SeriesKind kind = SeriesKind::orbit;
+  std::uint64_t speed_index = 0;
+  std::optional<std::string> name;  // one element (or contact "inner:outer"); none = all
+  std::uint64_t start = 0;          // first sample
+  std::optional<std::uint64_t> count;  // samples per series; none = as many as the cap allows
+  std::uint64_t stride = 1;
+  std::uint64_t max_points = 0;     // cap on the samples of the whole response (all series)
+};
+
+struct SliceResult {
+  std::optional<nlohmann::json> body;
+  std::string not_found;  // set when the speed, the name or the series does not exist
+};
+
+// Reads a slice of `file` (a job's result.h5). Throws std::runtime_error on an HDF5 failure.
+SliceResult read_series_slice(const std::filesystem::path& file, const SliceRequest& request);
+
+// A strong entity tag for an immutable file (size, modification time, inode).
+std::string file_etag(const std::filesystem::path& file, std::uint64_t& size);
+
+// The Range header of a GET against a file of `size` bytes (RFC 9110 §14): a single byte range
+// is honoured; several ranges or an unparsable header are ignored (whole file, 200).
+struct ByteRange {
+  std::uint64_t first = 0;
+  std::uint64_t last = 0;  // inclusive
+};
+struct RangeUnsatisfiable {};
+struct NoRange {};
+std::variant<NoRange, ByteRange, RangeUnsatisfiable> parse_range(std::string_view header,
+                                                                 std::uint64_t size);
+
+}  // namespace rotordem::server

@@ -1,0 +1,82 @@
+// Router: one HTTP request -> one Reply (API v1). Synchronous; runs on the request-handling
+// threads, never on the I/O threads, and never throws (a failure is a 500 problem).
+//
+// Routes (HEAD is accepted wherever GET is; a known path with another method is 405 + Allow):
+//   GET  /livez  /readyz  /metrics  /v1/openapi.json  /v1/problems/{slug}
+//   POST /v1/jobs                      GET /v1/jobs
+//   GET  /v1/jobs/{id}                 DELETE /v1/jobs/{id}
+//   POST /v1/jobs/{id}/cancel
+//   GET  /v1/jobs/{id}/result          GET /v1/jobs/{id}/result.h5
+//   GET  /v1/jobs/{id}/speeds/{k}/{orbit|poincare|contact-forces}
+// JSON GET responses carry a strong ETag (a hash of the bytes) and answer If-None-Match with
+// 304, so a polling dashboard transfers nothing while a job does not change.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "server/http/config.h"
+#include "server/http/http_types.h"
+#include "server/http/job_service.h"
+#include "server/http/metrics.h"
+#include "server/http/problem.h"
+
+namespace rotordem::server {
+
+std::string_view openapi_document();  // api/openapi.json, embedded at build time
+
+class Router {
+ public:
+  Router(JobService& jobs, Metrics& metrics, const ServerConfig& config);
+
+  Reply handle(const Request& request) const;
+
+  // For a request that could not be read whole (413, 431, 400): answered, then closed.
+  StringResponse problem_response(const Problem& problem, std::string_view instance,
+                                  unsigned version, bool keep_alive) const;
+
+ private:
+  struct Context;
+  using Handler = std::function<Reply(const Router&, const Context&)>;
+  struct Route {
+    std::string pattern;                // "/v1/jobs/{id}": the metrics label
+    std::vector<std::string> segments;  // "{...}" matches any one segment
+    std::vector<std::pair<http::verb, Handler>> methods;
+  };
+
+  Reply dispatch(const Request& request) const;
+
+  Reply livez(const Context& c) const;
+  Reply readyz(const Context& c) const;
+  Reply metrics(const Context& c) const;
+  Reply openapi(const Context& c) const;
+  Reply problem_type(const Context& c) const;
+  Reply submit(const Context& c) const;
+  Reply list(const Context& c) const;
+  Reply get_job(const Context& c) const;
+  Reply delete_job(const Context& c) const;
+  Reply cancel(const Context& c) const;
+  Reply result(const Context& c) const;
+  Reply result_h5(const Context& c) const;
+  Reply series(const Context& c) const;
+
+  StringResponse respond(const Context& c, http::status status, std::string body,
+                         std::string_view content_type) const;
+  Reply json_reply(const Context& c, http::status status, const nlohmann::json& body) const;
+  Reply problem_reply(const Context& c, const Problem& problem) const;
+  Reply file_reply(const Context& c, const std::filesystem::path& file,
+                   std::string_view content_type, const std::string& disposition,
+                   bool ranges) const;
+  // The job, or a 404 reply; with `succeeded`, a 409 reply unless the job has succeeded.
+  std::variant<JobRecord, Reply> find_job(const Context& c, bool succeeded) const;
+
+  JobService& jobs_;
+  Metrics& metrics_;
+  const ServerConfig& config_;
+  std::vector<Route> routes_;
+};
+
+}  // namespace rotordem::server

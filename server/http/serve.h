@@ -1,0 +1,12 @@
+// `rotordem serve`: the HTTP/JSON service. See `rotordem serve --help` and
+// server/http/README_API.md.
+#pragma once
+
+namespace rotordem::server {
+
+// argv as main() has it: argv[1] may be "serve" (skipped). Returns the process exit status:
+// 0 after --help or a graceful drain (SIGTERM/SIGINT), 2 for bad flags or config (each error
+// names the option), 1 when the server cannot start (data directory, store, address).
+int serve_main(int argc, char** argv);
+
+}  // namespace rotordem::server
