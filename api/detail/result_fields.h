@@ -1,0 +1,103 @@
+// The columns and scalar fields of a core::RunResult with their units: one table for the JSON
+// and the HDF5 writers, so that names and units agree between the two formats.
+//
+// Each for_each_*() calls f(name, unit, value) in a fixed order. Units are SI ("-" for
+// dimensionless, "" for text).
+#pragma once
+
+#include <concepts>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "api/enum_names.h"
+#include "core/run.h"
+
+namespace rotordem::api::detail {
+
+template <class S>
+concept TrajectorySeries =
+    std::same_as<S, core::OrbitSeries> || std::same_as<S, core::PoincareSeries>;
+
+template <TrajectorySeries S, class F>
+void for_each_column(const S& s, F&& f) {
+  f("t", "s", s.t);
+  f("x", "m", s.x);
+  f("y", "m", s.y);
+  f("vx", "m/s", s.vx);
+  f("vy", "m/s", s.vy);
+}
+
+// `phase` holds core::ContactPhase codes (see contact_phase_codes()).
+template <class F>
+void for_each_column(const core::ContactSeries& s, F&& f) {
+  f("t", "s", s.t);
+  f("normal_force", "N", s.normal_force);
+  f("tangential_force", "N", s.tangential_force);
+  f("penetration", "m", s.penetration);
+  f("phase", "-", s.phase);
+}
+
+// names[code] is the name of core::ContactPhase code `code` (the codes are 0, 1, 2, ...).
+inline std::vector<std::string_view> contact_phase_codes() {
+  const auto& table = EnumNames<core::ContactPhase>::kNames;
+  std::vector<std::string_view> names(table.size());
+  for (const auto& [phase, name] : table) names.at(static_cast<std::size_t>(phase)) = name;
+  return names;
+}
+
+template <class F>
+void for_each_column(const core::BearingSeries& s, F&& f) {
+  f("t", "s", s.t);
+  f("force_x", "N", s.force_x);
+  f("force_y", "N", s.force_y);
+  f("eccentricity", "-", s.eccentricity);  // e/C
+}
+
+template <class F>
+void for_each_field(const core::RubStats& r, F&& f) {
+  f("impacts", "-", r.impacts);
+  f("impacts_per_revolution", "-", r.impacts_per_revolution);
+  f("contact_time_fraction", "-", r.contact_time_fraction);
+  f("sliding_fraction", "-", r.sliding_fraction);
+  f("peak_normal_force", "N", r.peak_normal_force);
+  f("mean_impulse_per_impact", "N s", r.mean_impulse_per_impact);
+  f("peak_penetration", "m", r.peak_penetration);
+}
+
+template <class F>
+void for_each_field(const core::ElementExtremes& e, F&& f) {
+  f("max_radius", "m", e.max_radius);
+  f("min_x", "m", e.min_x);
+  f("max_x", "m", e.max_x);
+  f("min_y", "m", e.min_y);
+  f("max_y", "m", e.max_y);
+}
+
+template <class F>
+void for_each_field(const core::Divergence& d, F&& f) {
+  f("time", "s", d.time);
+  f("revolution", "-", d.revolution);
+  f("element", "", d.element);
+  f("reason", "", d.reason);
+  f("suggested_dt", "s", d.suggested_dt);
+}
+
+// The run's scalars (status and integrator as their names).
+template <class F>
+void for_each_summary_field(const core::RunResult& r, F&& f) {
+  f("status", "", std::string(to_string(r.status)));
+  f("integrator", "", r.integrator);
+  f("speed_rpm", "rpm", r.speed_rpm);
+  f("dt", "s", r.dt);
+  f("steps_per_revolution", "-", r.steps_per_revolution);
+  f("step_limited_by", "", r.step_limited_by);
+  f("steps", "-", r.steps);
+  f("force_evaluations", "-", r.force_evaluations);
+  f("record_start_time", "s", r.record_start_time);
+  f("end_time", "s", r.end_time);
+  f("wall_time_s", "s", r.wall_time_s);
+}
+
+}  // namespace rotordem::api::detail

@@ -1,0 +1,357 @@
+#include "api/result_hdf5.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cstdint>
+#include <ctime>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+#include <system_error>
+#include <tuple>
+#include <vector>
+
+#include "api/detail/result_fields.h"
+#include "api/scene_json.h"
+#include "api/version.h"
+
+namespace rotordem::api {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr std::size_t kCompressMinElements = 4096;  // smaller datasets stay contiguous
+constexpr hsize_t kChunkElements = 16384;           // 128 KiB of doubles per chunk
+constexpr int kDeflateLevel = 4;                    // good ratio on smooth series, still fast
+constexpr int kSceneJsonIndent = 2;                 // readable in h5dump
+
+constexpr std::string_view kStateUnits = "SI per DOF: m for x/y, rad for spins (core/state.h)";
+
+template <class T>
+struct H5Types;
+template <>
+struct H5Types<double> {
+  static const H5::PredType& file() { return H5::PredType::IEEE_F64LE; }
+  static const H5::PredType& memory() { return H5::PredType::NATIVE_DOUBLE; }
+};
+template <>
+struct H5Types<std::int64_t> {
+  static const H5::PredType& file() { return H5::PredType::STD_I64LE; }
+  static const H5::PredType& memory() { return H5::PredType::NATIVE_INT64; }
+};
+template <>
+struct H5Types<int> {
+  static const H5::PredType& file() { return H5::PredType::STD_I32LE; }
+  static const H5::PredType& memory() { return H5::PredType::NATIVE_INT; }
+};
+template <>
+struct H5Types<std::int8_t> {
+  static const H5::PredType& file() { return H5::PredType::STD_I8LE; }
+  static const H5::PredType& memory() { return H5::PredType::NATIVE_INT8; }
+};
+
+H5::StrType string_type() {
+  H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
+  type.setCset(H5T_CSET_UTF8);
+  return type;
+}
+
+// An element or pair name as an HDF5 link name: '/' separates path components and a leading
+// '.' could form "." or "..", so they (and the escape character) are percent-escaped.
+std::string h5_name(std::string_view name) {
+  std::string out;
+  for (std::size_t i = 0; i < name.size(); ++i) {
+    const char c = name[i];
+    if (c == '%') {
+      out += "%25";
+    } else if (c == '/') {
+      out += "%2F";
+    } else if (c == '.' && i == 0) {
+      out += "%2E";
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+void set_attribute(H5::H5Object& object, std::string_view name, const std::string& value) {
+  const H5::StrType type = string_type();
+  H5::Attribute attribute =
+      object.createAttribute(std::string(name), type, H5::DataSpace(H5S_SCALAR));
+  attribute.write(type, value);
+}
+
+template <class T>
+void set_attribute(H5::H5Object& object, std::string_view name, const T& value) {
+  H5::Attribute attribute =
+      object.createAttribute(std::string(name), H5Types<T>::file(), H5::DataSpace(H5S_SCALAR));
+  attribute.write(H5Types<T>::memory(), &value);
+}
+
+// A 1-D dataset; large ones are chunked and compressed.
+template <class T>
+H5::DataSet write_array(H5::Group& group, std::string_view name, const T* data, std::size_t n,
+                        std::string_view units) {
+  const hsize_t dims[1] = {n};
+  const H5::DataSpace space(1, dims);
+  H5::DSetCreatPropList properties;
+  if (n >= kCompressMinElements) {
+    const hsize_t chunk[1] = {std::min<hsize_t>(n, kChunkElements)};
+    properties.setChunk(1, chunk);
+    if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) {
+      properties.setShuffle();
+      properties.setDeflate(kDeflateLevel);
+    }
+  }
+  H5::DataSet dataset =
+      group.createDataSet(std::string(name), H5Types<T>::file(), space, properties);
+  if (n > 0) dataset.write(data, H5Types<T>::memory());
+  set_attribute(dataset, "units", std::string(units));
+  return dataset;
+}
+
+template <class T>
+H5::DataSet write_array(H5::Group& group, std::string_view name, const std::vector<T>& values,
+                        std::string_view units) {
+  return write_array(group, name, values.data(), values.size(), units);
+}
+
+// The C strings of `values`, for a variable-length string array.
+std::vector<const char*> c_strings(const std::vector<std::string>& values) {
+  std::vector<const char*> pointers;
+  for (const std::string& s : values) pointers.push_back(s.c_str());
+  return pointers;
+}
+
+H5::DataSpace array_space(std::size_t n) {
+  const hsize_t dims[1] = {n};
+  return H5::DataSpace(1, dims);
+}
+
+void write_string_dataset(H5::Group& group, std::string_view name,
+                          const std::vector<std::string>& values) {
+  const H5::StrType type = string_type();
+  H5::DataSet dataset = group.createDataSet(std::string(name), type, array_space(values.size()));
+  if (!values.empty()) dataset.write(c_strings(values).data(), type);
+  set_attribute(dataset, "units", std::string());
+}
+
+void write_string_attribute(H5::H5Object& object, std::string_view name,
+                            const std::vector<std::string>& values) {
+  const H5::StrType type = string_type();
+  H5::Attribute attribute =
+      object.createAttribute(std::string(name), type, array_space(values.size()));
+  if (!values.empty()) attribute.write(type, c_strings(values).data());
+}
+
+H5::Group open_or_create_group(H5::Group& parent, const std::string& name) {
+  return parent.nameExists(name) ? parent.openGroup(name) : parent.createGroup(name);
+}
+
+// Writes the scalars that `for_each` visits as attributes of `object`, and their units as the
+// JSON string attribute "attribute_units" ({"name": "unit", ...}).
+template <class ForEach>
+void write_attributes(H5::H5Object& object, ForEach for_each) {
+  nlohmann::json units = nlohmann::json::object();
+  for_each([&](std::string_view name, std::string_view unit, const auto& value) {
+    set_attribute(object, name, value);
+    if (!unit.empty()) units[std::string(name)] = unit;
+  });
+  set_attribute(object, "attribute_units", units.dump());
+}
+
+template <class S>
+void write_columns(H5::Group& group, const S& series) {
+  detail::for_each_column(series,
+                          [&](std::string_view name, std::string_view unit, const auto& values) {
+                            write_array(group, name, values, unit);
+                          });
+}
+
+template <class S, class Key>
+void write_series_groups(H5::Group& parent, const std::vector<S>& all, Key key) {
+  for (const S& series : all) {
+    H5::Group group = parent.createGroup(h5_name(key(series)));
+    write_columns(group, series);
+  }
+}
+
+void write_contacts(H5::Group& contacts, const core::RunResult& result) {
+  write_series_groups(contacts, result.contacts, [](const auto& s) { return s.name; });
+  for (const core::ContactSeries& series : result.contacts) {
+    H5::DataSet phase = contacts.openGroup(h5_name(series.name)).openDataSet("phase");
+    const auto codes = detail::contact_phase_codes();
+    write_string_attribute(phase, "codes", {codes.begin(), codes.end()});
+  }
+  for (const core::RubStats& rub : result.rub) {
+    H5::Group group = open_or_create_group(contacts, h5_name(rub.name));
+    write_attributes(group, [&](auto f) { detail::for_each_field(rub, f); });
+  }
+}
+
+// One dataset per field of ElementExtremes, indexed like the `element` dataset.
+void write_extremes(H5::Group& group, const std::vector<core::ElementExtremes>& extremes) {
+  std::vector<std::tuple<std::string_view, std::string_view, std::vector<double>>> columns;
+  detail::for_each_field(core::ElementExtremes{},
+                         [&](std::string_view name, std::string_view unit, double) {
+                           columns.emplace_back(name, unit, std::vector<double>{});
+                         });
+  std::vector<std::string> elements;
+  for (const core::ElementExtremes& e : extremes) {
+    elements.push_back(e.element);
+    std::size_t k = 0;
+    detail::for_each_field(e, [&](std::string_view, std::string_view, double value) {
+      std::get<2>(columns[k++]).push_back(value);
+    });
+  }
+  write_string_dataset(group, "element", elements);
+  for (const auto& [name, unit, values] : columns) write_array(group, name, values, unit);
+}
+
+void write_final_state(H5::Group& group, const core::State& state) {
+  write_attributes(group, [&](auto f) {
+    f("t", "s", state.t);
+    f("step", "-", state.step);
+  });
+  const auto vector = [&](std::string_view name, const Eigen::VectorXd& v) {
+    write_array(group, name, v.data(), static_cast<std::size_t>(v.size()), kStateUnits);
+  };
+  vector("q", state.q);
+  vector("v", state.v);
+  vector("v_half", state.v_half);
+  std::vector<double> tangential_force;
+  std::vector<std::int8_t> in_contact;
+  for (const core::ContactHistory& c : state.contacts) {
+    tangential_force.push_back(c.tangential_force);
+    in_contact.push_back(c.in_contact ? 1 : 0);
+  }
+  write_array(group, "contact_tangential_force", tangential_force, "N");
+  write_array(group, "contact_in_contact", in_contact, "-");
+}
+
+std::string utc_now_iso8601() {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char buffer[32];
+  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return buffer;
+}
+
+void write_file_attributes(H5::H5File& file) {
+  set_attribute(file, "format", std::string(kResultFormat));
+  set_attribute(file, "format_version", kResultFormatVersion);
+  set_attribute(file, "rotordem_version", std::string(rotordem_version()));
+  set_attribute(file, "created", utc_now_iso8601());
+}
+
+fs::path temporary_name(const fs::path& path) {
+  static std::atomic<unsigned> counter{0};
+  return path.parent_path() / ("." + path.filename().string() + ".tmp." + std::to_string(getpid()) +
+                               "." + std::to_string(counter++));
+}
+
+void fsync_path(const fs::path& path, bool directory) {
+  const int fd = ::open(path.c_str(), directory ? O_RDONLY | O_DIRECTORY : O_RDONLY);
+  if (fd < 0) throw std::system_error(errno, std::generic_category(), "open " + path.string());
+  const int rc = ::fsync(fd);
+  const int fsync_errno = errno;
+  ::close(fd);
+  // Some file systems cannot fsync a directory (EINVAL); the rename is then as durable as
+  // they allow.
+  if (rc != 0 && !(directory && fsync_errno == EINVAL)) {
+    throw std::system_error(fsync_errno, std::generic_category(), "fsync " + path.string());
+  }
+}
+
+}  // namespace
+
+std::mutex& hdf5_mutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
+void write_file_atomically(const fs::path& path, const std::function<void(H5::H5File&)>& fill) {
+  const fs::path temporary = temporary_name(path);
+  const std::lock_guard<std::mutex> lock(hdf5_mutex());
+  const auto discard = [&] {
+    std::error_code ignored;
+    fs::remove(temporary, ignored);
+  };
+  try {
+    {
+      H5::H5File file(temporary.string(), H5F_ACC_EXCL);
+      write_file_attributes(file);
+      fill(file);
+      file.flush(H5F_SCOPE_GLOBAL);
+      file.close();
+    }
+    fsync_path(temporary, /*directory=*/false);
+    fs::rename(temporary, path);
+  } catch (const H5::Exception& e) {
+    discard();
+    throw std::runtime_error("HDF5 error writing " + path.string() + ": " + e.getDetailMsg() +
+                             " (" + e.getFuncName() + ")");
+  } catch (...) {
+    discard();
+    throw;
+  }
+  const fs::path directory = path.parent_path();
+  fsync_path(directory.empty() ? fs::path(".") : directory, /*directory=*/true);
+}
+
+void write_scene(H5::Group& root, const core::Scene& scene) {
+  const H5::StrType type = string_type();
+  H5::DataSet dataset = root.createDataSet("scene", type, H5::DataSpace(H5S_SCALAR));
+  dataset.write(scene_to_json(scene).dump(kSceneJsonIndent), type);
+  set_attribute(dataset, "units", std::string());
+  set_attribute(dataset, "content_type", std::string("application/json"));
+}
+
+H5::Group create_run_group(H5::Group& root, std::size_t k) {
+  H5::Group runs = open_or_create_group(root, "runs");
+  return runs.createGroup(std::to_string(k));
+}
+
+void write_run(H5::Group& run, const core::RunResult& result) {
+  write_attributes(run, [&](auto f) {
+    detail::for_each_summary_field(result, f);
+    if (result.status != core::RunStatus::diverged) return;
+    detail::for_each_field(result.divergence,
+                           [&](std::string_view name, std::string_view unit, const auto& value) {
+                             f("divergence_" + std::string(name), unit, value);
+                           });
+  });
+  write_string_dataset(run, "warnings", result.warnings);
+
+  const auto by_element = [](const auto& s) { return s.element; };
+  H5::Group orbit = run.createGroup("orbit");
+  write_series_groups(orbit, result.orbits, by_element);
+  H5::Group poincare = run.createGroup("poincare");
+  write_series_groups(poincare, result.poincare, by_element);
+  H5::Group contacts = run.createGroup("contacts");
+  write_contacts(contacts, result);
+  H5::Group bearings = run.createGroup("bearings");
+  write_series_groups(bearings, result.bearings, [](const auto& s) { return s.name; });
+  H5::Group extremes = run.createGroup("extremes");
+  write_extremes(extremes, result.extremes);
+  H5::Group final_state = run.createGroup("final_state");
+  write_final_state(final_state, result.final_state);
+}
+
+void write_run_file(const fs::path& path, const core::Scene& scene, const core::RunResult& result) {
+  write_file_atomically(path, [&](H5::H5File& file) {
+    write_scene(file, scene);
+    H5::Group run = create_run_group(file, 0);
+    write_run(run, result);
+  });
+}
+
+}  // namespace rotordem::api
