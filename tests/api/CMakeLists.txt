@@ -1,0 +1,45 @@
+# API tests: parsers, invalid examples, schemas, JSON and HDF5 writers.
+include(GoogleTest)
+
+add_executable(api_tests
+  examples_test.cc
+  job_json_test.cc
+  result_hdf5_test.cc
+  result_json_test.cc
+  scene_json_test.cc
+  schema_test.cc
+  synthetic_result.cc
+  test_util.cc
+)
+target_compile_definitions(api_tests PRIVATE ROTORDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(api_tests PRIVATE rotordem_api GTest::gtest_main rotordem_warnings)
+gtest_discover_tests(api_tests)
+
+add_executable(api_h5_sample h5_sample_main.cc synthetic_result.cc)
+target_link_libraries(api_h5_sample PRIVATE rotordem_api rotordem_warnings)
+
+# The Python checks use Debian's interpreter by default: python3-jsonschema and python3-h5py
+# install into /usr/bin/python3's site-packages, which a pyenv/venv python3 on PATH cannot see.
+# They exit 77 (skipped, with the reason printed) when their module is missing.
+if(EXISTS /usr/bin/python3)
+  set(_rotordem_default_python /usr/bin/python3)
+else()
+  find_program(_rotordem_default_python python3)
+endif()
+set(ROTORDEM_TEST_PYTHON "${_rotordem_default_python}" CACHE FILEPATH
+  "Python 3 with the jsonschema and h5py modules, for the API tests")
+
+if(ROTORDEM_TEST_PYTHON)
+  add_test(NAME api_schema_examples
+    COMMAND ${ROTORDEM_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_schema.py
+            ${PROJECT_SOURCE_DIR}/api)
+  set_tests_properties(api_schema_examples PROPERTIES SKIP_RETURN_CODE 77)
+
+  set(_rotordem_h5_sample ${CMAKE_CURRENT_BINARY_DIR}/api_h5_sample.h5)
+  add_test(NAME api_hdf5_sample_write COMMAND api_h5_sample ${_rotordem_h5_sample})
+  set_tests_properties(api_hdf5_sample_write PROPERTIES FIXTURES_SETUP api_h5_sample)
+  add_test(NAME api_hdf5_h5py
+    COMMAND ${ROTORDEM_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_h5.py ${_rotordem_h5_sample})
+  set_tests_properties(api_hdf5_h5py PROPERTIES FIXTURES_REQUIRED api_h5_sample
+    SKIP_RETURN_CODE 77)
+endif()
