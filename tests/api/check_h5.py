@@ -18,6 +18,7 @@ except ImportError:
 
 SERIES_SAMPLES = 5000   # tests/api/synthetic_result.h: kSeriesSamples
 POINCARE_SAMPLES = 64   # kPoincareSamples
+ORBIT_AMPLITUDE = 1.0e-4  # kOrbitAmplitude [m]: x(t = 0)
 UNITS = {"t": "s", "x": "m", "y": "m", "vx": "m/s", "vy": "m/s",
          "normal_force": "N", "tangential_force": "N", "penetration": "m", "phase": "-",
          "force_x": "N", "force_y": "N", "eccentricity": "-"}
@@ -84,7 +85,7 @@ def main(path):
             check(name in run["contacts/rotor:case"].attrs, f"rub attribute {name}")
         check(int(run["contacts/rotor:case"].attrs["impacts"]) == 12, "impacts")
         x = run["orbit/rotor/x"][()]
-        check(abs(x[0] - 1.0e-4) < 1e-18, "orbit x[0]")
+        check(x[0] == ORBIT_AMPLITUDE, f"orbit x[0] = {x[0]}")  # float64 round-trips exactly
         elements = [as_str(e) for e in run["extremes/element"][()]]
         check(elements == ["rotor", "journal_left"], f"extremes/element {elements}")
         check(run["extremes/max_radius"].shape == (2,), "extremes/max_radius shape")
