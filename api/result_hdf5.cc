@@ -220,12 +220,12 @@ void write_final_state(H5::Group& group, const core::State& state) {
     f("t", "s", state.t);
     f("step", "-", state.step);
   });
-  const auto vector = [&](std::string_view name, const Eigen::VectorXd& v) {
+  const auto write_coordinates = [&](std::string_view name, const Eigen::VectorXd& v) {
     write_array(group, name, v.data(), static_cast<std::size_t>(v.size()), kStateUnits);
   };
-  vector("q", state.q);
-  vector("v", state.v);
-  vector("v_half", state.v_half);
+  write_coordinates("q", state.q);
+  write_coordinates("v", state.v);
+  write_coordinates("v_half", state.v_half);
   std::vector<double> tangential_force;
   std::vector<std::int8_t> in_contact;
   for (const core::ContactHistory& c : state.contacts) {
