@@ -17,7 +17,10 @@ option(ROTORDEM_BUILD_SERVER "Build the HTTP server (Boost.Beast, SQLite)" ON)
 add_library(rotordem_warnings INTERFACE)
 target_compile_options(rotordem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
   -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual -Wconversion
-  -Wno-sign-conversion -fno-fast-math)
+  -Wno-sign-conversion -fno-fast-math
+  # GCC 12 reports std::string concatenation at -O3 as overlapping memcpy (a false positive,
+  # GCC bug 105651).
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 if(ROTORDEM_WERROR)
   target_compile_options(rotordem_warnings INTERFACE -Werror)
 endif()

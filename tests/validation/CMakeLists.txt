@@ -45,3 +45,6 @@ target_link_libraries(validation_sweep_tests PRIVATE rotordem_api rotordem_core
 target_compile_definitions(validation_sweep_tests PRIVATE ROTORDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(validation_sweep_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation
   TIMEOUT 600)
+
+add_executable(dem_floquet dem_floquet_main.cc)
+target_link_libraries(dem_floquet PRIVATE rotordem_api rotordem_core rotordem_warnings)
