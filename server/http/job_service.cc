@@ -1,5 +1,6 @@
 #include "server/http/job_service.h"
 
+#include <cstdio>
 #include <ctime>
 #include <system_error>
 
@@ -69,8 +70,9 @@ json cost_json(const core::JobCost& cost) {
 }
 
 std::string format_number(double value) {
-  json j = value;
-  return j.dump();
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.6g", value);
+  return buffer;
 }
 
 // Every limit the cost exceeds; empty when the job fits.
@@ -81,9 +83,8 @@ json exceeded_limits(const core::JobCost& cost, const JobLimitsConfig& limits) {
       errors.push_back({{"limit", limit},
                         {"value", value},
                         {"maximum", maximum},
-                        {"message", std::string("the job needs ") + format_number(value) + " " +
-                                        what + ", more than the server's " + limit + " of " +
-                                        format_number(maximum)}});
+                        {"message", format_number(value) + " " + what + ", more than the " +
+                                        limit + " of " + format_number(maximum)}});
     }
   };
   check("max_speeds", "speeds", cost.speeds, limits.max_speeds);
@@ -193,8 +194,11 @@ SubmitResult JobService::submit(std::string_view body, const std::string& idempo
   const core::JobCost cost = core::estimate_cost(job, *loaded.model);
   const json exceeded = exceeded_limits(cost, config_.limits);
   if (!exceeded.empty()) {
-    Problem p = make_problem("limit-exceeded", exceeded.front()["message"].get<std::string>() +
-                                                   (exceeded.size() > 1 ? " (and more)" : ""));
+    std::string detail = "the job exceeds the server's limits: it needs ";
+    for (std::size_t i = 0; i < exceeded.size(); ++i) {
+      detail += (i == 0 ? "" : "; ") + exceeded[i]["message"].get<std::string>();
+    }
+    Problem p = make_problem("limit-exceeded", detail);
     p.extensions["errors"] = exceeded;
     p.extensions["cost"] = cost_json(cost);
     out.problem = std::move(p);

@@ -105,6 +105,9 @@ int run_server(const ServerConfig& config) {
   SessionContext context{router, metrics, config, handlers};
 
   net::io_context ioc(config.io_threads);
+  // Registered before the address is printed: a signal from then on is queued for the handler
+  // below, never the default action.
+  net::signal_set signals(ioc, SIGINT, SIGTERM);
   beast::error_code ec;
   const net::ip::address address = net::ip::make_address(config.listen_host, ec);
   if (ec) {
@@ -125,7 +128,6 @@ int run_server(const ServerConfig& config) {
 
   // SIGTERM/SIGINT: stop accepting, refuse new jobs, let the workers drain, answer the
   // requests in flight, stop. A second signal ends the grace period at once.
-  net::signal_set signals(ioc, SIGINT, SIGTERM);
   std::atomic<int> signals_seen{0};
   std::thread drainer;
   std::function<void()> wait_for_signal = [&] {

@@ -7,13 +7,11 @@ clients (http.client, curl, h5py) and kills it in a finally. Each wait is bounde
 The binary comes from $ROTORDEM_BIN (set by tests/server/CMakeLists.txt).
 """
 
-import copy
 import http.client
 import json
 import os
 import shutil
 import signal
-import socket
 import subprocess
 import tempfile
 import threading
@@ -47,11 +45,20 @@ def adiletta_job(name="small", speeds=(3000.0, 3500.0), revolutions=50, discard=
     return job
 
 
-def slow_job(name="slow", speeds=6, revolutions=400):
-    """A job of several seconds (one speed is about 0.6 s per 100 revolutions)."""
-    return adiletta_job(name=name, speeds=[3000.0 + 10.0 * i for i in range(speeds)],
-                        revolutions=revolutions, orbit=(), poincare=("journal_left",),
-                        contacts=False)
+def slow_job(name="slow", speeds=4, revolutions=1000, steps_per_revolution=1000):
+    """A job whose cost is pinned by a fixed step (leapfrog, steps_per_revolution): 4 speeds of
+    1000 revolutions are 4e6 steps, about 2 s on one core of the CI machine."""
+    job = adiletta_job(name=name, speeds=[3000.0 + 10.0 * i for i in range(speeds)],
+                       revolutions=revolutions, orbit=(), poincare=("journal_left",),
+                       contacts=False)
+    job["numerics"]["integrator"] = "leapfrog"
+    job["numerics"]["steps_per_revolution"] = steps_per_revolution
+    return job
+
+
+def long_job(name="long"):
+    """A job of about a minute (1e8 steps): it is cancelled, drained or killed, never awaited."""
+    return slow_job(name=name, speeds=20, revolutions=5000)
 
 
 class Response:
@@ -220,11 +227,22 @@ class ServerTest(unittest.TestCase):
         return p
 
 
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+class SharedServerTest(ServerTest):
+    """One server for all the tests of the class (`server_args` are its flags); the tests must
+    not depend on each other's jobs."""
 
+    server_args = ()
 
-def deep_copy(x):
-    return copy.deepcopy(x)
+    @classmethod
+    def setUpClass(cls):
+        cls.shared_dir = tempfile.mkdtemp(prefix="rotordem-server-test-")
+        cls.shared = Server(os.path.join(cls.shared_dir, "data"), *cls.server_args).start()
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.shared.kill()
+        shutil.rmtree(cls.shared_dir, ignore_errors=True)
+
+    def setUp(self):
+        super().setUp()
+        self.s = self.shared

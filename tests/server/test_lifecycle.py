@@ -4,7 +4,6 @@ by byte ranges with curl, the job list, and delete."""
 
 import os
 import subprocess
-import sys
 import unittest
 
 import harness
@@ -221,7 +220,7 @@ class LifecycleTest(ServerTest):
         tail = self.s.get(url[len(self.s.base):], headers={"Range": "bytes=%d-" % (size - 10)})
         self.assertEqual(tail.body, data[-10:])
         beyond = self.s.get(url[len(self.s.base):], headers={"Range": "bytes=%d-" % size})
-        p = self.assertProblem(beyond, 416, "range-not-satisfiable")
+        self.assertProblem(beyond, 416, "range-not-satisfiable")
         self.assertEqual(beyond.headers["content-range"], "bytes */%d" % size)
         several = self.s.get(url[len(self.s.base):], headers={"Range": "bytes=0-1,5-6"})
         self.assertEqual(several.status, 200)

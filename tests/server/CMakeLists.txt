@@ -1,0 +1,43 @@
+# Server tests: a real `rotordem serve` on an ephemeral loopback port (--listen 127.0.0.1:0),
+# real clients (Python's http.client, curl, h5py), each test a process bounded by TIMEOUT that
+# kills its servers in a finally. Needs curl; h5py (python3-h5py) and jsonschema
+# (python3-jsonschema) parts are skipped, with the reason, when the module is missing.
+if(NOT TARGET rotordem_server)
+  return()
+endif()
+
+# Debian's interpreter by default: python3-h5py and python3-jsonschema install there, where a
+# pyenv/venv python3 first on PATH cannot see them.
+if(EXISTS /usr/bin/python3)
+  set(_rotordem_server_python /usr/bin/python3)
+else()
+  find_program(_rotordem_server_python python3 REQUIRED)
+endif()
+set(ROTORDEM_SERVER_TEST_PYTHON "${_rotordem_server_python}" CACHE FILEPATH
+  "Python 3 for the server tests (with h5py and jsonschema for the full suite)")
+
+# name, timeout [s]; the timing-sensitive ones run alone (RUN_SERIAL) on the 2-core machines.
+set(_rotordem_server_tests
+  lifecycle 120 0
+  errors 120 0
+  openapi 120 0
+  cli 120 0
+  http_limits 120 1
+  queue 180 1
+  concurrency 240 1
+  restart 240 1
+  drain 240 1
+)
+while(_rotordem_server_tests)
+  list(POP_FRONT _rotordem_server_tests name timeout serial)
+  add_test(NAME server_${name}
+    COMMAND ${ROTORDEM_SERVER_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.py)
+  set_tests_properties(server_${name} PROPERTIES
+    ENVIRONMENT "ROTORDEM_BIN=$<TARGET_FILE:rotordem>;PYTHONDONTWRITEBYTECODE=1"
+    TIMEOUT ${timeout} RUN_SERIAL ${serial} LABELS server)
+endwhile()
+
+add_test(NAME server_readme_examples
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples_test.sh $<TARGET_FILE:rotordem>
+          ${PROJECT_SOURCE_DIR} ${ROTORDEM_SERVER_TEST_PYTHON})
+set_tests_properties(server_readme_examples PROPERTIES TIMEOUT 240 LABELS server)
