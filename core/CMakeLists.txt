@@ -6,9 +6,11 @@ add_library(rotordem_core STATIC
   drive.cc
   dynamics.cc
   floquet.cc
+  integrators/dopri5.cc
   integrators/integrator.cc
   integrators/leapfrog.cc
   integrators/rk4.cc
+  integrators/select.cc
   modes_linear.cc
   shaft_beam.cc
   shaft_reduction.cc

@@ -260,7 +260,7 @@ void evaluate_forces(const Model& m, double t, const Eigen::VectorXd& q, const E
 
 bool check_impacts(const Model& m, const State& s, Workspace& ws) {
   for (std::size_t i = 0; i < m.contacts.size(); ++i) {
-    if (s.contacts[i].in_contact) continue;  // only first contacts can overshoot
+    if (ws.closed_at_start[i]) continue;  // only first contacts can overshoot
     const ContactPair& c = m.contacts[i];
     const Kinematics in = kinematics(m, c.inner, s.q, s.v);
     const Kinematics out = kinematics(m, c.outer, s.q, s.v);

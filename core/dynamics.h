@@ -24,9 +24,10 @@ void evaluate_forces(const Model& m, double t, const Eigen::VectorXd& q, const E
                      const std::vector<ContactHistory>& committed, double slip_dt, Workspace& ws,
                      Eigen::VectorXd& f);
 
-// Contact-aware step control: after a step, a pair that was open and now penetrates is a new
-// impact; if at its approach speed it would last fewer than kStepsPerImpact steps, sets
-// ws.refine = impact (the run loop rejects the step and retakes it with a smaller dt).
+// Contact-aware step control: after a step, a pair that was open at the step start
+// (ws.closed_at_start, set by the integrator) and now penetrates is a new impact; if at its
+// approach speed it would last fewer than kStepsPerImpact steps, sets ws.refine = impact
+// (the run loop rejects the step and retakes it with a smaller dt).
 bool check_impacts(const Model& m, const State& s, Workspace& ws);
 
 // Spin angle, rate and acceleration of element e at time t (driven: the drive; free: q, v and

@@ -8,7 +8,9 @@
 #include <sstream>
 
 #include "core/dynamics.h"
+#include "core/integrators/dopri5.h"
 #include "core/integrators/integrator.h"
+#include "core/integrators/select.h"
 #include "core/stability.h"
 #include "core/workspace.h"
 
@@ -19,14 +21,35 @@ namespace {
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Refinements allowed before a run that keeps asking for smaller steps is called diverged
-// (2^12: a step 4096 times smaller than the start).
-constexpr int kMaxRefinements = 12;
+// (each makes the step at least kMinRefinement smaller: 0.7^40 = 6e-7).
+constexpr int kMaxRefinements = 40;
 // A step "lands" on a section time within this fraction of a step (round-off only).
 constexpr double kLandingTolerance = 1e-7;
 // Cancellation and progress are looked at every this many steps.
 constexpr std::int64_t kPollSteps = 4096;
 // Steps per revolution are capped: beyond this a run is not a sensible request.
 constexpr double kMaxStepsPerRevolution = 1e7;
+// A refinement makes the step at least this much smaller, for what was seen plus a margin
+// (eccentricity; a penetration is doubled).
+constexpr double kMinRefinement = 0.7;
+constexpr double kRefineMargin = 0.02;
+// Fixed steps: the h vs h/2 check over one revolution flags the run above this error, in units
+// of the length scale (1e-3 of a clearance: the Poincare points are no longer trustworthy).
+constexpr double kUnderResolved = 1e-3;
+constexpr const char* kUnderResolvedWarning = "under-resolved:";
+// Adaptive runs: orbit samples per revolution when the request gives none (the decimation
+// divides it), largest and first step and the step below which the run is called diverged,
+// each as a fraction of a revolution (of the duration when the drive speed is zero).
+constexpr int kAdaptiveOrbitSamples = 64;
+constexpr double kAdaptiveMaxStepFraction = 1.0 / 16.0;
+constexpr double kAdaptiveInitialStepFraction = 1.0 / 64.0;
+constexpr double kAdaptiveMinStepFraction = 1e-12;
+// Contact events closer to the step start than this fraction of the step are not located again
+// (the step starts at the event), and a step is truncated at most this often.
+constexpr double kEventMinTheta = 1e-6;
+constexpr int kMaxEventTruncations = 3;
+// More rejected than this fraction of the accepted steps: the scene is stiff for dopri5.
+constexpr double kRejectedWarningFraction = 0.2;
 
 std::string fmt(double x) {
   std::ostringstream os;
@@ -116,25 +139,57 @@ class Recorder {
     ++steps_;
     recorded_time_ += dt;
     if (sample) {
-      for (std::size_t i = 0; i < orbit_.size(); ++i) push_orbit(r_.orbits[i], orbit_[i], s, ws);
-      for (std::size_t i = 0; i < r_.contacts.size(); ++i) {
-        const ContactEval& ev = ws.contact_eval[i];
-        ContactSeries& c = r_.contacts[i];
-        c.t.push_back(s.t - dt);
-        c.normal_force.push_back(ev.normal_force);
-        c.tangential_force.push_back(ev.tangential_force);
-        c.penetration.push_back(std::max(ev.penetration, 0.0));
-        c.phase.push_back(static_cast<std::int8_t>(ev.phase));
-      }
-      for (std::size_t i = 0; i < r_.bearings.size(); ++i) {
-        const FilmEval& ev = ws.film_eval[i];
-        BearingSeries& b = r_.bearings[i];
-        b.t.push_back(s.t - dt);
-        b.force_x.push_back(ev.fx);
-        b.force_y.push_back(ev.fy);
-        b.eccentricity.push_back(ev.eccentricity);
-      }
+      sample_orbit(s, ws);
+      sample_forces(s.t - dt, ws);
     }
+    extremes(s);
+    for (std::size_t i = 0; i < rub_.size(); ++i) {
+      const ContactEval& ev = ws.contact_eval[i];
+      const bool in = ev.penetration > 0.0;
+      rub(i, in, in ? ev.normal_force : 0.0, ev.penetration, ev.phase == ContactPhase::slip,
+          in ? ev.normal_force * dt : 0.0, dt);
+    }
+  }
+
+  // An accepted adaptive step of length h (dopri5): rub statistics from its stages.
+  void adaptive_step(const State& s, const Workspace& ws, double h) {
+    recorded_time_ += h;
+    extremes(s);
+    for (std::size_t i = 0; i < rub_.size(); ++i) {
+      const ContactStepSummary c = dopri5_contact_summary(ws, h, static_cast<int>(i));
+      rub(i, c.in_contact, c.peak_force, c.peak_penetration, c.slipping, c.impulse, h);
+    }
+  }
+
+  // Orbit samples of the requested elements at state s.
+  void sample_orbit(const State& s, const Workspace& ws) {
+    for (std::size_t i = 0; i < orbit_.size(); ++i) push_orbit(r_.orbits[i], orbit_[i], s, ws);
+  }
+  bool wants_forces() const { return !r_.contacts.empty() || !r_.bearings.empty(); }
+  bool wants_orbit() const { return !orbit_.empty(); }
+
+  // Contact and bearing series from the evaluation in ws (made at time t).
+  void sample_forces(double t, const Workspace& ws) {
+    for (std::size_t i = 0; i < r_.contacts.size(); ++i) {
+      const ContactEval& ev = ws.contact_eval[i];
+      ContactSeries& c = r_.contacts[i];
+      c.t.push_back(t);
+      c.normal_force.push_back(ev.normal_force);
+      c.tangential_force.push_back(ev.tangential_force);
+      c.penetration.push_back(std::max(ev.penetration, 0.0));
+      c.phase.push_back(static_cast<std::int8_t>(ev.phase));
+    }
+    for (std::size_t i = 0; i < r_.bearings.size(); ++i) {
+      const FilmEval& ev = ws.film_eval[i];
+      BearingSeries& b = r_.bearings[i];
+      b.t.push_back(t);
+      b.force_x.push_back(ev.fx);
+      b.force_y.push_back(ev.fy);
+      b.eccentricity.push_back(ev.eccentricity);
+    }
+  }
+
+  void extremes(const State& s) {
     std::size_t k = 0;
     for (int e = 0; e < m_.num_elements; ++e) {
       const int d = m_.dof[e];
@@ -147,24 +202,6 @@ class Recorder {
       x.max_y = std::max(x.max_y, py);
       x.max_radius = std::max(x.max_radius, std::hypot(px - m_.rest_position[e][0],
                                                        py - m_.rest_position[e][1]));
-    }
-    for (std::size_t i = 0; i < rub_.size(); ++i) {
-      const ContactEval& ev = ws.contact_eval[i];
-      Rub& rb = rub_[i];
-      const bool in = ev.penetration > 0.0;
-      if (in && !rb.in_contact) {
-        ++rb.impacts;
-        rb.impulse_current = 0.0;
-      }
-      if (!in && rb.in_contact) rb.impulse_total += rb.impulse_current;
-      rb.in_contact = in;
-      if (in) {
-        rb.contact_time += dt;
-        if (ev.phase == ContactPhase::slip) rb.slip_time += dt;
-        rb.impulse_current += ev.normal_force * dt;
-        rb.peak_force = std::max(rb.peak_force, ev.normal_force);
-        rb.peak_penetration = std::max(rb.peak_penetration, ev.penetration);
-      }
     }
   }
 
@@ -210,6 +247,25 @@ class Recorder {
     double peak_force = 0.0, peak_penetration = 0.0;
   };
 
+  // One step of contact i: in contact or not, its peak normal force and penetration, sliding,
+  // the normal impulse it carried [N s] and its length [s].
+  void rub(std::size_t i, bool in, double peak_force, double peak_penetration, bool slip,
+           double impulse, double dt) {
+    Rub& rb = rub_[i];
+    if (in && !rb.in_contact) {
+      ++rb.impacts;
+      rb.impulse_current = 0.0;
+    }
+    if (!in && rb.in_contact) rb.impulse_total += rb.impulse_current;
+    rb.in_contact = in;
+    if (!in) return;
+    rb.contact_time += dt;
+    if (slip) rb.slip_time += dt;
+    rb.impulse_current += impulse;
+    rb.peak_force = std::max(rb.peak_force, peak_force);
+    rb.peak_penetration = std::max(rb.peak_penetration, peak_penetration);
+  }
+
   void push_orbit(OrbitSeries& o, int e, const State& s, const Workspace& ws) const {
     const int d = m_.dof[e];
     o.spin_angle.push_back(spin_angle(m_, ws, e, s.t, s.q));
@@ -242,40 +298,201 @@ void hermite(const State& a, const State& b, double theta, Eigen::VectorXd& q, E
       ((-6 * t2 + 6 * theta) / h) * b.q + (3 * t2 - 2 * theta) * b.v;
 }
 
-}  // namespace
 
-State initial_state(const Model& m, const RunConfig& cfg) {
-  State s;
-  s.q = m.q0;
-  s.v = m.v0;
-  const double rpm = cfg.speed_rpm.value_or(m.drive.speed_rpm);
-  const double w0 = rpm_to_rad_s(m.drive.run_up_duration > 0.0 ? m.drive.run_up_from_rpm : rpm);
-  for (int d : m.spin_rate_from_drive) s.v[d] = w0;
-  s.contacts.assign(m.contacts.size(), {});
-  return s;
+// The once-per-revolution time line and the recorded window, shared by the fixed-step and the
+// adaptive loop. Sections k = 0, 1, ... are at drive phase section_phase + 2 pi k; the window
+// starts after the discarded revolutions (or when the transient monitor says so) and keeps
+// `keep` sections. A refinement restarts it at the next section.
+class Timeline {
+ public:
+  Timeline(const RunConfig& cfg, const RunHooks& hooks, const DriveProfile& drive, double t0,
+           bool revolving, double tolerance)
+      : hooks_(hooks), drive_(drive) {
+    phase0_ = cfg.section_phase - kTwoPi * std::floor(cfg.section_phase / kTwoPi);
+    discard_ = revolving ? std::llround(std::max(0.0, cfg.discard_revolutions)) : 0;
+    keep_ = revolving ? std::max<std::int64_t>(1, std::llround(cfg.revolutions)) : 0;
+    while (revolving && time(next_k) < t0 - tolerance) ++next_k;
+    first_k_ = next_k;  // sections are counted from the start state
+    discard_k_ = first_k_ + discard_;
+    record_k_ = hooks.transient_done ? -1 : discard_k_;  // -1: decided by the monitor
+    max_discard_ = hooks.transient_done
+                       ? std::max(hooks.max_discard_revolutions, static_cast<double>(discard_))
+                       : static_cast<double>(discard_);
+    recording = !revolving;
+  }
+
+  double time(std::int64_t k) const {
+    return drive_.time_of_phase(phase0_ + kTwoPi * static_cast<double>(k));
+  }
+  // End of the recorded window (+inf until it has started).
+  double end_time() const { return recording ? time(record_k_ + keep_) : kInf; }
+  // Every recorded sample must come from the final step: restart at the next section.
+  void restart() {
+    if (!recording) return;
+    recording = false;
+    record_k_ = -2;
+  }
+  double progress() const {
+    const std::int64_t end_k = (record_k_ >= 0 ? record_k_ : discard_k_) + keep_;
+    return std::min(1.0, static_cast<double>(next_k - first_k_) /
+                             static_cast<double>(std::max<std::int64_t>(1, end_k - first_k_)));
+  }
+  std::int64_t keep() const { return keep_; }
+
+  // Section k with state `at` (time ts): maybe start recording; record the point. Returns true
+  // when the recording started here.
+  bool on_section(const State& at, double ts, std::int64_t k, Recorder& rec, const Workspace& ws,
+                  RunResult& r) {
+    bool started = false;
+    if (!recording) {
+      bool start_now = false;
+      if (record_k_ == -2) {
+        start_now = true;
+      } else if (hooks_.transient_done) {
+        if (k >= discard_k_) {
+          if (static_cast<double>(k - first_k_) >= max_discard_) {
+            start_now = true;
+            if (max_discard_ > static_cast<double>(discard_)) {
+              r.warnings.push_back("transient not converged after " + fmt(max_discard_) +
+                                   " revolutions: recording anyway");
+            }
+          } else {
+            start_now = hooks_.transient_done(static_cast<int>(k), at);
+          }
+        }
+      } else {
+        start_now = k >= record_k_;
+      }
+      if (start_now) {
+        recording = true;
+        started = true;
+        record_k_ = k;
+        rec.clear();
+        rec.begin(at, ws);
+        r.record_start_time = ts;
+      }
+    }
+    if (recording && k < record_k_ + keep_) rec.section(at.q, at.v, ts);
+    return started;
+  }
+
+  std::int64_t next_k = 0;  // next section to process
+  bool recording = false;
+
+ private:
+  const RunHooks& hooks_;
+  const DriveProfile& drive_;
+  double phase0_ = 0.0;
+  std::int64_t discard_ = 0, keep_ = 0, first_k_ = 0, discard_k_ = 0, record_k_ = 0;
+  double max_discard_ = 0.0;
+};
+
+// Order of accuracy of a fixed-step method on this scene's forces (central differences are
+// first order once forces depend on the velocity, physics.md §4.3).
+int method_order(IntegratorKind kind) {
+  switch (kind) {
+    case IntegratorKind::central_difference:
+      return 1;
+    case IntegratorKind::leapfrog:
+      return 2;
+    case IntegratorKind::rk4:
+      return 4;
+    case IntegratorKind::automatic:
+    case IntegratorKind::dopri5:
+      break;
+  }
+  return 5;
 }
 
-RunResult simulate(const Model& m, const RunConfig& cfg, const State* start, const RunHooks& hooks) {
-  const auto wall_start = std::chrono::steady_clock::now();
-  RunResult r;
-  const double rpm = cfg.speed_rpm.value_or(m.drive.speed_rpm);
-  r.speed_rpm = rpm;
-  const double omega = rpm_to_rad_s(rpm);
-  const bool revolving = omega > 0.0;
-  const double period = revolving ? kTwoPi / omega : 0.0;
-
-  Workspace ws(m);
-  ws.drive.omega_run = omega;
-  ws.drive.omega_start = rpm_to_rad_s(m.drive.run_up_from_rpm);
-  ws.drive.ramp_time = m.drive.run_up_duration;
-
-  IntegratorKind kind = cfg.integrator;
-  if (kind == IntegratorKind::automatic || kind == IntegratorKind::dopri5) {
-    kind = IntegratorKind::leapfrog;  // TODO(issue 6): automatic selection and dopri5
+// Resolution check of a fixed step (h vs h/2): `steps` steps of dt from `start`, and twice as
+// many of dt/2; returns the Richardson estimate of the position error of the dt run, max over
+// the translational DOFs, in units of L. +inf if a run fails (non-finite: the step is
+// unstable).
+double step_halving_error(const Model& m, IntegratorKind kind, const DriveProfile& drive,
+                          double dt, int steps, const State& start, double length) {
+  State end[2];
+  for (int pass = 0; pass < 2; ++pass) {
+    const int factor = 1 << pass;
+    const double h = dt / factor;
+    State x = start;
+    Workspace w(m);
+    w.drive = drive;
+    start_integration(m, kind, h, x, w, false);
+    const double t0 = x.t;
+    const std::int64_t k0 = x.step;
+    for (int i = 0; i < steps * factor; ++i) {
+      if (!step(m, x, w) && w.fault != StepFault::none) return kInf;
+      w.refine = RefineReason::none;
+      x.t = t0 + static_cast<double>(x.step - k0) * h;
+    }
+    end[pass] = std::move(x);
   }
-  r.integrator = integrator_name(kind);
+  // Positions only: an unstable or under-resolved step shows there within one revolution,
+  // while velocities of barely resolved stiff modes (a shaft's) differ without consequence.
+  double diff = 0.0;
+  for (int d = 0; d < m.num_translational_dof; ++d) {
+    diff = std::max(diff, std::fabs(end[0].q[d] - end[1].q[d]) / length);
+  }
+  const double richardson = std::ldexp(1.0, method_order(kind));
+  return std::isfinite(diff) ? diff * richardson / (richardson - 1.0) : kInf;
+}
 
-  // ---- the step ----
+// Reference angular speed of the velocity scale: the drive, else the structural limit.
+double reference_omega(const Model& m, double omega, double duration) {
+  if (omega > 0.0) return omega;
+  const StepLimits lim = estimate_step(m, 0.0, 1.0, IntegratorKind::leapfrog);
+  if (std::isfinite(lim.dt_stable) && lim.dt_stable > 0.0) return 1.0 / lim.dt_stable;
+  return duration > 0.0 ? 1.0 / duration : 1.0;
+}
+
+// What both loops share: the run's speed and the wall clock.
+struct RunSetup {
+  double rpm = 0.0, omega = 0.0, period = 0.0;
+  bool revolving = false;
+  std::chrono::steady_clock::time_point wall_start;
+};
+
+void finish_result(const RunSetup& setup, const Workspace& ws, const State& s,
+                   const RunHooks& hooks, RunResult& r) {
+  r.steps = s.step;
+  r.force_evaluations = ws.force_evaluations;
+  r.end_time = s.t;
+  if (ws.film_clamped_evaluations > 0) {
+    r.warnings.push_back("oil film evaluated at max_film_eccentricity in " +
+                         std::to_string(ws.film_clamped_evaluations) +
+                         " force evaluations (the journal came closer to the wall)");
+  }
+  r.final_state = s;
+  r.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - setup.wall_start).count();
+  if (hooks.progress && r.status == RunStatus::completed) hooks.progress(1.0);
+}
+
+// Polled every kPollSteps steps: reports progress; true (and status cancelled) when asked to stop.
+bool cancelled(const RunHooks& hooks, RunResult& r, double fraction) {
+  if (hooks.cancel && hooks.cancel->load(std::memory_order_relaxed)) {
+    r.status = RunStatus::cancelled;
+    return true;
+  }
+  if (hooks.progress) hooks.progress(fraction);
+  return false;
+}
+
+void diverge_at(RunResult& r, const Workspace& ws, const State& s, const std::string& element,
+                const std::string& reason, double suggested) {
+  r.status = RunStatus::diverged;
+  r.divergence.time = s.t;
+  r.divergence.revolution = ws.drive.omega_run > 0.0 ? ws.drive.phase(s.t) / kTwoPi : 0.0;
+  r.divergence.element = element;
+  r.divergence.reason = reason;
+  r.divergence.suggested_dt = suggested;
+}
+
+// ---- Fixed steps: central differences, leapfrog, RK4 ----
+void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const RunHooks& hooks,
+               IntegratorKind kind, const RunSetup& setup, Workspace& ws, RunResult& r) {
+  const double omega = setup.omega, period = setup.period;
+  const bool revolving = setup.revolving;
   const bool auto_dt = cfg.dt <= 0.0 && cfg.steps_per_revolution <= 0;
   const double safety = cfg.safety_factor > 0.0 ? cfg.safety_factor : 0.5;
   double dt_nominal = 0.0;
@@ -295,7 +512,7 @@ RunResult simulate(const Model& m, const RunConfig& cfg, const State* start, con
       }
     }
   } else {
-    const StepLimits lim = estimate_step(m, omega, safety);
+    const StepLimits lim = estimate_step(m, omega, safety, kind);
     r.step_limited_by = lim.limited_by;
     if (revolving) {
       const double n = std::isfinite(lim.dt) ? std::ceil(period / lim.dt) : 0.0;
@@ -309,7 +526,7 @@ RunResult simulate(const Model& m, const RunConfig& cfg, const State* start, con
   if (!(dt_nominal > 0.0) || !std::isfinite(dt_nominal)) {
     r.status = RunStatus::diverged;
     r.divergence.reason = "no time step could be chosen (no drive speed, no duration, no stiffness)";
-    return r;
+    return;
   }
 
   State s = start ? *start : initial_state(m, cfg);
@@ -318,7 +535,7 @@ RunResult simulate(const Model& m, const RunConfig& cfg, const State* start, con
   // velocity is always rebuilt from (q, v) (second-order start).
   start_integration(m, kind, dt_nominal, s, ws, false);
   auto apply_bounds = [&](double dt) {
-    const ResolutionBounds b = resolution_bounds(m, omega, dt, safety);
+    const ResolutionBounds b = resolution_bounds(m, omega, dt, safety, kind);
     ws.film_eccentricity_bound = b.film_eccentricity;
     ws.penetration_bound = b.penetration;
   };
@@ -326,29 +543,13 @@ RunResult simulate(const Model& m, const RunConfig& cfg, const State* start, con
   r.dt = dt_nominal;
   r.steps_per_revolution = spr;
 
-  // ---- the time line: sections k = 0, 1, ... at drive phase section_phase + 2 pi k ----
-  const double phase0 = cfg.section_phase - kTwoPi * std::floor(cfg.section_phase / kTwoPi);
-  auto section_time = [&](std::int64_t k) {
-    return ws.drive.time_of_phase(phase0 + kTwoPi * static_cast<double>(k));
-  };
-  const std::int64_t discard = revolving ? std::llround(std::max(0.0, cfg.discard_revolutions)) : 0;
-  const std::int64_t keep = revolving ? std::max<std::int64_t>(1, std::llround(cfg.revolutions)) : 0;
-  std::int64_t next_k = 0;
-  while (revolving && section_time(next_k) < s.t - kLandingTolerance * dt_nominal) ++next_k;
-  const std::int64_t first_k = next_k;            // sections are counted from the start state
-  const std::int64_t discard_k = first_k + discard;
-  std::int64_t record_k = discard_k;               // first recorded section
-  const double max_discard = hooks.transient_done ? std::max(hooks.max_discard_revolutions,
-                                                             static_cast<double>(discard))
-                                                  : static_cast<double>(discard);
-  bool recording = !revolving;
-  if (revolving && hooks.transient_done) record_k = -1;  // decided by the monitor
   const double t_stop_fixed = revolving ? 0.0 : std::max(cfg.duration, 0.0);
   if (!revolving && !(t_stop_fixed > 0.0)) {
     r.status = RunStatus::diverged;
     r.divergence.reason = "the drive speed is zero: give a duration";
-    return r;
+    return;
   }
+  Timeline line(cfg, hooks, ws.drive, s.t, revolving, kLandingTolerance * dt_nominal);
 
   Recorder rec(m, cfg, spr, r);
   r.record_start_time = s.t;
@@ -357,6 +558,9 @@ RunResult simulate(const Model& m, const RunConfig& cfg, const State* start, con
   int refinements = 0;
   std::vector<bool> warned_fixed(4, false);
   const bool need_backup_always = !m.contacts.empty();
+  State check_start;  // the state at the start of the recorded window (resolution check)
+  bool have_check = !revolving;
+  if (!revolving) check_start = s;
 
   auto set_dt = [&](double dt) {
     if (dt == ws.dt) return;
@@ -365,66 +569,30 @@ RunResult simulate(const Model& m, const RunConfig& cfg, const State* start, con
     seg_step0 = s.step;
     seg_dt = dt;
   };
-  auto revolution_of = [&](double t) { return revolving ? ws.drive.phase(t) / kTwoPi : 0.0; };
-  auto diverge = [&](const std::string& element, const std::string& reason, double suggested) {
-    r.status = RunStatus::diverged;
-    r.divergence.time = s.t;
-    r.divergence.revolution = revolution_of(s.t);
-    r.divergence.element = element;
-    r.divergence.reason = reason;
-    r.divergence.suggested_dt = suggested;
-  };
-
-  // What happens at section k (state qs, vs at time ts): maybe start recording, record.
-  auto on_section = [&](const State& at, double ts, std::int64_t k) {
-    if (!recording) {
-      bool start_now = false;
-      if (record_k == -2) {
-        start_now = true;  // restart after a refinement
-      } else if (hooks.transient_done) {
-        if (k >= discard_k) {
-          if (static_cast<double>(k - first_k) >= max_discard) {
-            start_now = true;
-            if (max_discard > static_cast<double>(discard)) {
-              r.warnings.push_back("transient not converged after " + fmt(max_discard) +
-                                   " revolutions: recording anyway");
-            }
-          } else {
-            start_now = hooks.transient_done(static_cast<int>(k), at);
-          }
-        }
-      } else {
-        start_now = k >= record_k;
-      }
-      if (start_now) {
-        recording = true;
-        record_k = k;
-        rec.clear();
-        rec.begin(at, ws);
-        r.record_start_time = ts;
-      }
+  auto section = [&](const State& at, double ts, std::int64_t k) {
+    if (line.on_section(at, ts, k, rec, ws, r)) {
+      check_start = at;
+      check_start.t = ts;
+      have_check = true;
     }
-    if (recording && k < record_k + keep) rec.section(at.q, at.v, ts);
   };
   State at_section = s;
   auto process_sections = [&](bool have_previous) {
     while (revolving) {
-      const double ts = section_time(next_k);
+      const double ts = line.time(line.next_k);
       if (ts > s.t + kLandingTolerance * ws.dt) break;
       if (std::fabs(ts - s.t) <= kLandingTolerance * ws.dt) {
-        on_section(s, ts, next_k);
+        section(s, ts, line.next_k);
       } else if (have_previous) {
         at_section.t = ts;
         at_section.contacts = s.contacts;
         hermite(backup, s, (ts - backup.t) / (s.t - backup.t), at_section.q, at_section.v);
-        on_section(at_section, ts, next_k);
+        section(at_section, ts, line.next_k);
       }
-      ++next_k;
+      ++line.next_k;
     }
   };
   if (revolving) {
-    recording = false;
-    if (!hooks.transient_done) record_k = discard_k;
     process_sections(false);  // a section at the very start
   } else {
     rec.begin(s, ws);
@@ -434,7 +602,7 @@ RunResult simulate(const Model& m, const RunConfig& cfg, const State* start, con
   while (true) {
     // ---- termination ----
     if (revolving) {
-      if (recording && s.t >= section_time(record_k + keep) - kLandingTolerance * ws.dt) break;
+      if (line.recording && s.t >= line.end_time() - kLandingTolerance * ws.dt) break;
     } else if (s.t >= t_stop_fixed - kLandingTolerance * ws.dt) {
       break;
     }
@@ -442,7 +610,7 @@ RunResult simulate(const Model& m, const RunConfig& cfg, const State* start, con
     double dt = dt_nominal;
     const bool steady = ws.drive.constant_at(s.t);
     if (revolving && steady) {
-      const double remaining = section_time(next_k) - s.t;
+      const double remaining = line.time(line.next_k) - s.t;
       const double n = remaining / dt_nominal;
       const double n_round = std::round(n);
       if (std::fabs(n - n_round) > 1e-6 || n_round < 1.0) {
@@ -463,14 +631,23 @@ RunResult simulate(const Model& m, const RunConfig& cfg, const State* start, con
       ws.refine = RefineReason::none;
       const std::string where = why == RefineReason::film ? m.bearings[index].name
                                                           : m.contacts[index].name;
+      // The step that resolves what was seen (with a margin), at least kMinRefinement smaller.
       double wanted = 0.5 * ws.dt;
-      if (why == RefineReason::impact) wanted = std::min(wanted, value / kStepsPerImpact);
+      if (why == RefineReason::impact) {
+        wanted = std::min(wanted, value / kStepsPerImpact);
+      } else if (why == RefineReason::film) {
+        wanted = std::min(kMinRefinement * ws.dt,
+                          step_for_film(m, index, value + kRefineMargin, omega, safety, kind));
+      } else {
+        wanted = std::min(kMinRefinement * ws.dt,
+                          step_for_penetration(m, index, 2.0 * value, omega, safety, kind));
+      }
       if (auto_dt && refinements < kMaxRefinements) {
         ++refinements;
         if (why == RefineReason::impact) s = backup;  // reject the overshooting step
         const double old_dt = dt_nominal;
         if (revolving) {
-          spr = static_cast<int>(std::min(std::max(2.0 * spr, std::ceil(period / wanted)),
+          spr = static_cast<int>(std::min(std::max(spr + 1.0, std::ceil(period / wanted)),
                                           kMaxStepsPerRevolution));
           dt_nominal = period / spr;
         } else {
@@ -480,20 +657,18 @@ RunResult simulate(const Model& m, const RunConfig& cfg, const State* start, con
         rec.retune(spr);
         r.warnings.push_back("step refined at t = " + fmt(s.t) + " s (" + refine_name(why) + ", " +
                              where + "): dt " + fmt(old_dt) + " -> " + fmt(dt_nominal) + " s");
-        if (recording) {  // every recorded sample must come from the final step
-          recording = false;
-          record_k = -2;  // restart at the next section
-        }
+        line.restart();
         seg_t0 = s.t;
         seg_step0 = s.step;
         seg_dt = ws.dt;
         if (why == RefineReason::impact) continue;
       } else if (auto_dt) {
-        diverge(m.element_names[why == RefineReason::film ? m.bearings[index].journal
-                                                          : m.contacts[index].inner],
-                std::string("the step cannot be refined further: ") + refine_name(why) + " at " +
-                    where,
-                wanted);
+        diverge_at(r, ws, s,
+                   m.element_names[why == RefineReason::film ? m.bearings[index].journal
+                                                             : m.contacts[index].inner],
+                   std::string("the step cannot be refined further: ") + refine_name(why) +
+                       " at " + where,
+                   wanted);
         if (backed_up) s = backup;
         break;
       } else if (!warned_fixed[static_cast<int>(why)]) {
@@ -506,51 +681,355 @@ RunResult simulate(const Model& m, const RunConfig& cfg, const State* start, con
     if (!ok) {
       if (ws.fault == StepFault::penetration) {
         const ContactPair& c = m.contacts[ws.fault_contact];
-        diverge(m.element_names[c.inner],
-                "penetration of contact " + c.name + " beyond " + fmt(c.max_penetration) +
-                    " m: the contact cannot carry the load (stiffer law or smaller step)",
-                0.25 * ws.dt);
+        diverge_at(r, ws, s, m.element_names[c.inner],
+                   "penetration of contact " + c.name + " beyond " + fmt(c.max_penetration) +
+                       " m: the contact cannot carry the load (stiffer law or smaller step)",
+                   0.25 * ws.dt);
       } else {
-        diverge(ws.fault_element >= 0 ? m.element_names[ws.fault_element] : std::string(),
-                "non-finite state (numerical instability)", 0.25 * ws.dt);
+        diverge_at(r, ws, s,
+                   ws.fault_element >= 0 ? m.element_names[ws.fault_element] : std::string(),
+                   "non-finite state (numerical instability)", 0.25 * ws.dt);
       }
       if (backed_up) s = backup;
       break;
     }
     s.t = seg_t0 + static_cast<double>(s.step - seg_step0) * seg_dt;  // exact grid, no drift
 
-    if (recording) rec.step(s, ws, ws.dt);
+    if (line.recording) rec.step(s, ws, ws.dt);
     process_sections(backed_up);
 
-    if (++polls % kPollSteps == 0) {
-      if (hooks.cancel && hooks.cancel->load(std::memory_order_relaxed)) {
-        r.status = RunStatus::cancelled;
-        break;
-      }
-      if (hooks.progress) {
-        const std::int64_t end_k = (record_k >= 0 ? record_k : discard_k) + keep;
-        hooks.progress(revolving ? std::min(1.0, static_cast<double>(next_k - first_k) /
-                                                     static_cast<double>(end_k - first_k))
-                                 : s.t / t_stop_fixed);
-      }
+    if (++polls % kPollSteps == 0 &&
+        cancelled(hooks, r, revolving ? line.progress() : s.t / t_stop_fixed)) {
+      break;
     }
   }
 
-  rec.finish(static_cast<double>(keep));
-  r.steps = s.step;
-  r.force_evaluations = ws.force_evaluations;
-  r.end_time = s.t;
+  rec.finish(static_cast<double>(line.keep()));
   r.dt = dt_nominal;
   r.steps_per_revolution = spr;
-  if (ws.film_clamped_evaluations > 0) {
-    r.warnings.push_back("oil film evaluated at max_film_eccentricity in " +
-                         std::to_string(ws.film_clamped_evaluations) +
-                         " force evaluations (the journal came closer to the wall)");
+  // ---- resolution check of the final step: h vs h/2 over one revolution ----
+  if (r.status == RunStatus::completed && have_check) {
+    const double length = error_length_scale(m);
+    const double w_ref = reference_omega(m, omega, cfg.duration);
+    const double span = revolving ? period : std::min(t_stop_fixed, kTwoPi / w_ref);
+    const int steps = static_cast<int>(std::min(kMaxStepsPerRevolution, std::ceil(span / dt_nominal)));
+    const double err = step_halving_error(m, kind, ws.drive, dt_nominal, std::max(1, steps),
+                                          check_start, length);
+    if (!(err <= kUnderResolved)) {
+      const double p = method_order(kind);
+      const double suggested =
+          std::isfinite(err) ? dt_nominal * std::pow(0.5 * kUnderResolved / err, 1.0 / p)
+                             : 0.25 * dt_nominal;
+      r.warnings.push_back(
+          std::string(kUnderResolvedWarning) +
+          (std::isfinite(err) ? " one revolution with dt and dt/2 differs by " + fmt(err) +
+                                    " (positions, units of the length scale " + fmt(length) + " m)"
+                              : std::string(" the step is unstable (dt or dt/2 diverges)")) +
+          "; a step of " + fmt(suggested) + " s would resolve it");
+    }
   }
-  r.final_state = s;
-  r.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  if (hooks.progress && r.status == RunStatus::completed) hooks.progress(1.0);
+  finish_result(setup, ws, s, hooks, r);  // the check's evaluations are not the run's
+}
+
+// ---- Adaptive steps: Dormand-Prince 5(4) with dense output ----
+void run_adaptive(const Model& m, const RunConfig& cfg, const State* start, const RunHooks& hooks,
+                  const RunSetup& setup, Workspace& ws, RunResult& r) {
+  const double omega = setup.omega, period = setup.period;
+  const bool revolving = setup.revolving;
+  const double t_stop = revolving ? 0.0 : std::max(cfg.duration, 0.0);
+  if (!revolving && !(t_stop > 0.0)) {
+    r.status = RunStatus::diverged;
+    r.divergence.reason = "the drive speed is zero: give a duration";
+    return;
+  }
+  const double tolerance = cfg.tolerance > 0.0 ? cfg.tolerance : 1e-6;
+  const double length = error_length_scale(m);
+  const double w_ref = reference_omega(m, omega, cfg.duration);
+  set_error_weights(m, tolerance, length, w_ref, ws);
+  ws.set_step(0.0);  // no rotation recurrence: stage times are not on a fixed grid
+  const double span = revolving ? period : t_stop;
+  const double h_max = kAdaptiveMaxStepFraction * span;
+  const double h_min = kAdaptiveMinStepFraction * span;
+  double h = std::min(h_max, kAdaptiveInitialStepFraction * span);
+  {
+    const StepLimits lim = estimate_step(m, omega, 1.0, IntegratorKind::dopri5);
+    if (std::isfinite(lim.dt) && lim.dt > 0.0) h = std::min(h, lim.dt);
+    r.step_limited_by = lim.limited_by;
+  }
+  r.dt = h;
+
+  State s = start ? *start : initial_state(m, cfg);
+  if (s.contacts.size() != m.contacts.size()) s.contacts.assign(m.contacts.size(), {});
+  s.v_half.resize(0);
+  ws.integrator = IntegratorKind::dopri5;
+  ws.fsal_valid = ws.fsal_pending = false;
+  const double t_tol = kLandingTolerance * h_min;
+  const double t_begin = s.t;
+
+  Timeline line(cfg, hooks, ws.drive, s.t, revolving, 1e-9 * span);
+  Recorder rec(m, cfg, 0, r);
+  r.record_start_time = s.t;
+  // Output grid of the orbit series: uniform in time from the window start (the spectrum
+  // needs it); the contact and bearing series are taken at the accepted steps.
+  const int per_rev = cfg.outputs.orbit_samples_per_revolution > 0
+                          ? cfg.outputs.orbit_samples_per_revolution
+                          : std::max(1, kAdaptiveOrbitSamples /
+                                            std::max(1, cfg.outputs.orbit_decimation));
+  const double out_dt = period / per_rev;
+  double out_t0 = s.t;
+  std::int64_t out_j = 1;
+  State dense = s;
+  StepController control;
+
+  auto section = [&](const State& at, double ts, std::int64_t k) {
+    if (line.on_section(at, ts, k, rec, ws, r)) {
+      out_t0 = ts;
+      out_j = 1;
+    }
+  };
+  auto dense_at = [&](double t0, double step_h, double t) {
+    dopri5_dense(ws, step_h, (t - t0) / step_h, dense.q, dense.v);
+    dense.t = t;
+    dense.contacts = s.contacts;
+  };
+  if (revolving) {
+    while (line.time(line.next_k) <= s.t + t_tol) {
+      section(s, s.t, line.next_k);
+      ++line.next_k;
+    }
+  } else {
+    rec.begin(s, ws);
+  }
+
+  int truncations = 0;
+  std::int64_t polls = 0, rejected = 0;
+  while (true) {
+    if (revolving) {
+      if (line.recording && s.t >= line.end_time() - t_tol) break;
+    } else if (s.t >= t_stop - t_tol) {
+      break;
+    }
+    // Land exactly on the end of the window (the final state is a section state).
+    const double t_limit = revolving ? line.end_time() : t_stop;
+    double hh = std::min(h, h_max);
+    bool land = false;
+    if (s.t + hh >= t_limit - t_tol) {
+      hh = t_limit - s.t;
+      land = true;
+    }
+    const double err = dopri5_trial(m, s, ws, hh);
+    if (!(err <= 1.0)) {
+      ++rejected;
+      h = control.next(hh, err, false);
+      if (h < h_min) {
+        diverge_at(r, ws, s,
+                   ws.fault_element >= 0 ? m.element_names[ws.fault_element] : std::string("?"),
+                   "the adaptive step fell below " + fmt(h_min) + " s (" +
+                       (ws.fault == StepFault::non_finite ? "non-finite state"
+                                                          : "error tolerance not reachable") +
+                       ")",
+                   h_min);
+        break;
+      }
+      continue;
+    }
+    if (const int c = dopri5_penetration_fault(m, ws); c >= 0) {
+      diverge_at(r, ws, s, m.element_names[m.contacts[c].inner],
+                 "penetration of contact " + m.contacts[c].name + " beyond " +
+                     fmt(m.contacts[c].max_penetration) +
+                     " m: the contact cannot carry the load (stiffer law or softer impact)",
+                 hh);
+      break;
+    }
+    // Contact-aware control: no step straddles a change of contact state.
+    if (!m.contacts.empty() && truncations < kMaxEventTruncations) {
+      double theta = 1.0;
+      if (dopri5_contact_event(m, ws, hh, kEventMinTheta, &theta) >= 0) {
+        ++truncations;
+        h = theta * hh;  // retaken from the same start: stage 0 is still valid
+        continue;
+      }
+    }
+    truncations = 0;
+    const double t0 = s.t;
+    double h_next = control.next(hh, err, true);
+    dopri5_accept(m, s, ws, hh);
+    if (land) s.t = t_limit;
+    // A contact about to close: its impact gets at least kAdaptiveStepsPerImpact steps.
+    for (std::size_t c = 0; c < m.contacts.size(); ++c) {
+      if (s.contacts[c].in_contact) continue;
+      const double vn = approach_speed(m, m.contacts[c], s.q, s.v);
+      if (vn > 0.0 && ws.stage_contact[6][c].penetration > -vn * h_next) {
+        h_next = std::min(h_next, impact_duration(m.contacts[c], vn) / kAdaptiveStepsPerImpact);
+      }
+    }
+    h = h_next;
+    const double t1 = s.t;
+    if (line.recording) {
+      rec.adaptive_step(s, ws, hh);
+      // Contact and bearing series at every accepted step end (adaptive steps are already as
+      // coarse as the accuracy allows: no decimation): ws holds the evaluation of the last
+      // stage, which is exactly the state at t1 with the committed histories.
+      if (rec.wants_forces()) rec.sample_forces(t1, ws);
+      if (revolving) {  // orbit series on the uniform grid inside (t0, t1]
+        const double t_end = line.end_time();
+        while (rec.wants_orbit()) {
+          const double to = out_t0 + static_cast<double>(out_j) * out_dt;
+          if (to > t1 + t_tol || to > t_end + t_tol) break;
+          dense_at(t0, hh, std::min(to, t1));
+          rec.sample_orbit(dense, ws);
+          rec.extremes(dense);
+          ++out_j;
+        }
+      } else {
+        rec.sample_orbit(s, ws);
+      }
+    }
+    // Sections inside (t0, t1] from the dense output (the step end itself when it lands).
+    while (revolving) {
+      const double ts = line.time(line.next_k);
+      if (ts > t1 + t_tol) break;
+      if (std::fabs(ts - t1) <= t_tol) {
+        section(s, ts, line.next_k);
+      } else {
+        dense_at(t0, hh, ts);
+        section(dense, ts, line.next_k);
+      }
+      ++line.next_k;
+    }
+    if (++polls % kPollSteps == 0 &&
+        cancelled(hooks, r, revolving ? line.progress() : s.t / t_stop)) {
+      break;
+    }
+  }
+  rec.finish(static_cast<double>(line.keep()));
+  const double revolutions = revolving ? (s.t - t_begin) / period : 0.0;
+  r.steps_per_revolution =
+      revolutions > 0.0 ? static_cast<int>(std::lround(static_cast<double>(s.step) / revolutions))
+                        : 0;
+  if (rejected > 0 && static_cast<double>(rejected) >
+                          kRejectedWarningFraction * static_cast<double>(std::max<std::int64_t>(1, s.step))) {
+    r.warnings.push_back(std::to_string(rejected) + " rejected steps for " +
+                         std::to_string(s.step) +
+                         " accepted (stiff: a fixed-step method may be cheaper)");
+  }
+  finish_result(setup, ws, s, hooks, r);
+}
+
+}  // namespace
+
+State initial_state(const Model& m, const RunConfig& cfg) {
+  State s;
+  s.q = m.q0;
+  s.v = m.v0;
+  const double rpm = cfg.speed_rpm.value_or(m.drive.speed_rpm);
+  const double w0 = rpm_to_rad_s(m.drive.run_up_duration > 0.0 ? m.drive.run_up_from_rpm : rpm);
+  for (int d : m.spin_rate_from_drive) s.v[d] = w0;
+  s.contacts.assign(m.contacts.size(), {});
+  return s;
+}
+
+RevolutionAdvancer::RevolutionAdvancer(const Model& m, IntegratorKind kind,
+                                       int steps_per_revolution, double omega, double tolerance)
+    : m_(m), ws_(m), kind_(kind), steps_(std::max(1, steps_per_revolution)) {
+  ws_.drive.omega_run = omega;
+  ws_.drive.omega_start = omega;
+  period_ = kTwoPi / omega;
+  dt_ = period_ / steps_;
+  h_ = kAdaptiveInitialStepFraction * period_;
+  if (kind_ == IntegratorKind::dopri5) {
+    set_error_weights(m, tolerance > 0.0 ? tolerance : 1e-6, error_length_scale(m), omega, ws_);
+    ws_.set_step(0.0);
+  }
+}
+
+void RevolutionAdvancer::prepare(State& s) {
+  if (kind_ != IntegratorKind::dopri5) {
+    start_integration(m_, kind_, dt_, s, ws_, false);
+  } else {
+    s.v_half.resize(0);
+  }
+}
+
+bool RevolutionAdvancer::advance(State& s, bool replay) {
+  const double t0 = s.t;
+  const std::int64_t k0 = s.step;
+  if (kind_ != IntegratorKind::dopri5) {
+    for (int i = 0; i < steps_; ++i) {
+      if (!step(m_, s, ws_)) return false;
+      ws_.refine = RefineReason::none;
+      s.t = t0 + static_cast<double>(s.step - k0) * dt_;
+    }
+    return true;
+  }
+  ws_.fsal_valid = ws_.fsal_pending = false;  // the state may have been changed outside
+  if (replay) {
+    for (double h : replay_) {
+      if (!std::isfinite(dopri5_trial(m_, s, ws_, h))) return false;
+      dopri5_accept(m_, s, ws_, h);
+    }
+    s.t = t0 + period_;
+    return true;
+  }
+  replay_.clear();
+  const double t_end = t0 + period_;
+  const double h_min = kAdaptiveMinStepFraction * period_;
+  StepController control;
+  int truncations = 0;
+  while (s.t < t_end - kLandingTolerance * h_min) {
+    double hh = std::min(h_, kAdaptiveMaxStepFraction * period_);
+    const bool land = s.t + hh >= t_end - kLandingTolerance * h_min;
+    if (land) hh = t_end - s.t;
+    const double err = dopri5_trial(m_, s, ws_, hh);
+    if (!(err <= 1.0)) {
+      h_ = control.next(hh, err, false);
+      if (h_ < h_min) return false;
+      continue;
+    }
+    double theta = 1.0;
+    if (!m_.contacts.empty() && truncations < kMaxEventTruncations &&
+        dopri5_contact_event(m_, ws_, hh, kEventMinTheta, &theta) >= 0) {
+      ++truncations;
+      h_ = theta * hh;
+      continue;
+    }
+    truncations = 0;
+    const double next = control.next(hh, err, true);
+    dopri5_accept(m_, s, ws_, hh);
+    replay_.push_back(hh);
+    if (land) {
+      s.t = t_end;
+    } else {
+      h_ = next;
+    }
+  }
+  return true;
+}
+
+RunResult simulate(const Model& m, const RunConfig& cfg, const State* start, const RunHooks& hooks) {
+  RunSetup setup;
+  setup.wall_start = std::chrono::steady_clock::now();
+  RunResult r;
+  setup.rpm = cfg.speed_rpm.value_or(m.drive.speed_rpm);
+  r.speed_rpm = setup.rpm;
+  setup.omega = rpm_to_rad_s(setup.rpm);
+  setup.revolving = setup.omega > 0.0;
+  setup.period = setup.revolving ? kTwoPi / setup.omega : 0.0;
+
+  Workspace ws(m);
+  ws.drive.omega_run = setup.omega;
+  ws.drive.omega_start = rpm_to_rad_s(m.drive.run_up_from_rpm);
+  ws.drive.ramp_time = m.drive.run_up_duration;
+
+  const IntegratorKind kind = cfg.integrator == IntegratorKind::automatic
+                                  ? choose_integrator(m, cfg, setup.omega).kind
+                                  : cfg.integrator;
+  r.integrator = integrator_name(kind);
+  if (kind == IntegratorKind::dopri5) {
+    run_adaptive(m, cfg, start, hooks, setup, ws, r);
+  } else {
+    run_fixed(m, cfg, start, hooks, kind, setup, ws, r);
+  }
   return r;
 }
 

@@ -12,15 +12,28 @@
 // checks produce warnings with the step that would resolve them.
 //
 // A diverged run (non-finite state, penetration beyond its bound) stops and reports the time,
-// revolution, element and a suggested step; nothing non-finite is ever stored.
+// revolution, element and a suggested step; nothing non-finite is ever stored. A completed
+// fixed-step run checks its step once: one revolution from the start of the recorded window
+// with dt and with dt/2; a difference beyond 1e-3 of the length scale adds a warning that
+// starts with "under-resolved:" and suggests a step.
+//
+// Adaptive runs (dopri5, core/integrators/dopri5.h) take steps of their own: the sections and
+// the orbit series (orbit_samples_per_revolution, default 64 / orbit_decimation, uniform in
+// time) come from the dense output at exact times; the contact and bearing series are taken at
+// every accepted step; the window ends exactly on its last section. `dt` in the result is the
+// first step and `steps_per_revolution` the mean number of accepted steps per revolution.
+//
+// integrator = automatic runs the method core/integrators/select.h picks for the scene.
 #pragma once
 
 #include <atomic>
 #include <functional>
+#include <vector>
 
 #include "core/model.h"
 #include "core/run.h"
 #include "core/state.h"
+#include "core/workspace.h"
 
 namespace rotordem::core {
 
@@ -40,6 +53,31 @@ State initial_state(const Model& m, const RunConfig& cfg);
 // Runs `cfg` from `start` (or initial_state() when null).
 RunResult simulate(const Model& m, const RunConfig& cfg, const State* start = nullptr,
                    const RunHooks& hooks = {});
+
+// Advances a state by whole revolutions at constant drive speed with a run's method: the
+// second trajectories of the Lyapunov exponent and of Floquet shooting. Fixed-step methods
+// take `steps_per_revolution` steps; dopri5 controls its own steps at `tolerance` (units of
+// the length scale) and `replay = true` repeats exactly the steps of the last non-replay call,
+// so that a nearby trajectory sees the same discretisation instead of the noise of a different
+// step sequence (which at tolerance >> 1e-9 would swamp a 1e-9 separation).
+class RevolutionAdvancer {
+ public:
+  RevolutionAdvancer(const Model& m, IntegratorKind kind, int steps_per_revolution, double omega,
+                     double tolerance);
+  // Before the first advance of a state (leapfrog family: the half-step velocity).
+  void prepare(State& s);
+  // One revolution; false when the state diverged.
+  bool advance(State& s, bool replay = false);
+  IntegratorKind kind() const { return kind_; }
+
+ private:
+  const Model& m_;
+  Workspace ws_;
+  IntegratorKind kind_;
+  int steps_ = 0;
+  double period_ = 0.0, dt_ = 0.0, h_ = 0.0;
+  std::vector<double> replay_;  // accepted dopri5 steps of the last non-replay revolution
+};
 
 // rpm -> rad/s.
 inline double rpm_to_rad_s(double rpm) { return rpm * 0.10471975511965977; }

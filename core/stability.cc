@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <complex>
 #include <numbers>
+
+#include <Eigen/Eigenvalues>
 
 #include "core/forces/hertz_contact.h"
 #include "core/forces/oil_film.h"
@@ -19,6 +22,48 @@ constexpr int kFilmDirections = 12;
 constexpr double kFiniteDifference = 1e-6;
 // Bisection iterations for the run-time bounds (2^-50 of the interval).
 constexpr int kBisections = 50;
+
+// A spectral radius this close to 1 is still stable (undamped leapfrog sits on the circle).
+constexpr double kRadiusSlack = 1e-9;
+
+// Spectral radius of one step of `kind` on x'' + c x' + w2 x = 0 (per unit mass).
+double spectral_radius(double w2, double c, double dt, IntegratorKind kind) {
+  switch (kind) {
+    case IntegratorKind::central_difference: {
+      // (x_n, v_{n-1/2}) -> v' = (1 - dt c) v - dt w2 x,  x' = x + dt v'.
+      Eigen::Matrix2d a;
+      a << 1.0 - dt * dt * w2, dt * (1.0 - dt * c), -dt * w2, 1.0 - dt * c;
+      return a.eigenvalues().cwiseAbs().maxCoeff();
+    }
+    case IntegratorKind::automatic:
+    case IntegratorKind::leapfrog: {
+      // (x_n, v_{n-1/2}, v_{n-3/2}), forces at u_n = 3/2 v_{n-1/2} - 1/2 v_{n-3/2}.
+      Eigen::Matrix3d a;
+      const double g = dt * c;
+      a << 1.0 - dt * dt * w2, dt * (1.0 - 1.5 * g), 0.5 * dt * g,  //
+          -dt * w2, 1.0 - 1.5 * g, 0.5 * g,                          //
+          0.0, 1.0, 0.0;
+      return a.eigenvalues().cwiseAbs().maxCoeff();
+    }
+    case IntegratorKind::rk4:
+    case IntegratorKind::dopri5: {
+      // |R(dt lambda)| for the eigenvalues lambda of the oscillator.
+      const std::complex<double> disc = std::sqrt(std::complex<double>(c * c - 4.0 * w2, 0.0));
+      double worst = 0.0;
+      for (double sign : {1.0, -1.0}) {
+        const std::complex<double> z = dt * 0.5 * (-c + sign * disc);
+        std::complex<double> r = 1.0 + z * (1.0 + z * (0.5 + z * (1.0 / 6.0 + z / 24.0)));
+        if (kind == IntegratorKind::dopri5) {
+          const std::complex<double> z5 = z * z * z * z * z;
+          r += z5 / 120.0 + z5 * z / 600.0;
+        }
+        worst = std::max(worst, std::abs(r));
+      }
+      return worst;
+    }
+  }
+  return kInf;
+}
 
 struct DofLoads {
   std::vector<double> k, c;  // Gershgorin row sums of stiffness and damping per DOF
@@ -138,7 +183,8 @@ double unbalance_eccentricity(const Model& m, int e) {
 }
 
 // The smallest critical step over the DOFs of elements a and b with extra (k, c) on them.
-double pair_critical(const Model& m, const DofLoads& l, int a, int b, double k, double c) {
+double pair_critical(const Model& m, const DofLoads& l, int a, int b, double k, double c,
+                     IntegratorKind kind) {
   double dt = kInf;
   const int ends[2] = {a, b};
   for (int i = 0; i < 2; ++i) {
@@ -148,7 +194,7 @@ double pair_critical(const Model& m, const DofLoads& l, int a, int b, double k, 
     const double f = m.dof[other] >= 0 ? 2.0 : 1.0;
     const double mass = 1.0 / m.inv_inertia[d];
     for (int j = 0; j < 2; ++j) {
-      dt = std::min(dt, critical_step(l.k[d + j] + f * k, l.c[d + j] + f * c, mass));
+      dt = std::min(dt, critical_step(l.k[d + j] + f * k, l.c[d + j] + f * c, mass, kind));
     }
   }
   return dt;
@@ -156,11 +202,21 @@ double pair_critical(const Model& m, const DofLoads& l, int a, int b, double k, 
 
 }  // namespace
 
-double critical_step(double k, double c, double m) {
-  if (k <= 0.0) return c > 0.0 ? 2.0 * m / c : kInf;
-  const double omega = std::sqrt(k / m);
-  const double zeta = c / (2.0 * m * omega);
-  return 2.0 / omega * (std::sqrt(1.0 + zeta * zeta) - zeta);
+double critical_step(double k, double c, double m, IntegratorKind kind) {
+  if (k <= 0.0 && c <= 0.0) return kInf;
+  const double scale = std::min(k > 0.0 ? 2.0 / std::sqrt(k / m) : kInf, c > 0.0 ? 2.0 * m / c : kInf);
+  if (kind == IntegratorKind::central_difference && k > 0.0 && c == 0.0) return scale;
+  // Bracket the first unstable step on a geometric ladder, then bisect.
+  double lo = 0.0, hi = scale / 64.0;
+  while (hi < 64.0 * scale && spectral_radius(k / m, c / m, hi, kind) <= 1.0 + kRadiusSlack) {
+    lo = hi;
+    hi *= 1.25;
+  }
+  for (int it = 0; it < kBisections; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (spectral_radius(k / m, c / m, mid, kind) <= 1.0 + kRadiusSlack ? lo : hi) = mid;
+  }
+  return lo;
 }
 
 double impact_duration(const ContactPair& c, double approach_speed) {
@@ -172,11 +228,52 @@ double impact_duration(const ContactPair& c, double approach_speed) {
   return 2.943275 * delta / v;
 }
 
-StepLimits estimate_step(const Model& m, double omega_run, double safety) {
+double design_eccentricity(const Model& m, const Bearing& b, double omega_run) {
+  const double cap = std::min(kDesignFilmEccentricity, b.eps_max);
+  const double sigma = b.force_factor * std::fabs(omega_run);  // F = sigma f [N]
+  if (!(sigma > 0.0)) return cap;
+  double mass = 0.0;
+  for (int e = 0; e < m.num_elements; ++e) {
+    if (m.dof[e] >= 0) mass += m.mass[e];
+  }
+  int carrying = 0;
+  for (const Bearing& other : m.bearings) carrying += m.dof[other.journal] >= 0 ? 1 : 0;
+  const double load = mass * std::hypot(m.gravity[0], m.gravity[1]) / std::max(1, carrying);
+  // Phi(eps) = W / sigma_F = eps sqrt(16 eps^2 + pi^2 (1 - eps^2)) / (1 - eps^2)^2 (§1.4).
+  auto phi = [](double e) {
+    const double one = 1.0 - e * e;
+    return e * std::sqrt(16.0 * e * e + std::numbers::pi * std::numbers::pi * one) / (one * one);
+  };
+  double lo = 0.0, hi = 0.999;
+  for (int it = 0; it < kBisections; ++it) (phi(0.5 * (lo + hi)) < load / sigma ? lo : hi) = 0.5 * (lo + hi);
+  const Vec2 pj = initial_centre(m, b.journal), ph = initial_centre(m, b.housing);
+  const double eps0 = std::hypot(pj[0] - ph[0], pj[1] - ph[1]) / b.clearance;
+  return std::min(cap, std::max(lo, eps0) + kDesignOrbitMargin);
+}
+
+double step_for_film(const Model& m, int bearing, double eps, double omega_run, double safety,
+                     IntegratorKind kind) {
+  const DofLoads l = structural_loads(m);
+  const Bearing& b = m.bearings[bearing];
+  double k = 0.0, c = 0.0;
+  film_rows(b, std::min(eps, b.eps_max), omega_run, &k, &c);
+  return safety * pair_critical(m, l, b.journal, b.housing, k, c, kind);
+}
+
+double step_for_penetration(const Model& m, int contact, double s, double /*omega_run*/,
+                            double safety, IntegratorKind kind) {
+  const DofLoads l = structural_loads(m);
+  const ContactPair& c = m.contacts[contact];
+  double k = 0.0, damping = 0.0;
+  contact_rows(c, std::min(s, c.max_penetration), &k, &damping);
+  return safety * pair_critical(m, l, c.inner, c.outer, k, damping, kind);
+}
+
+StepLimits estimate_step(const Model& m, double omega_run, double safety, IntegratorKind kind) {
   DofLoads l = structural_loads(m);
   for (const Bearing& b : m.bearings) {
     double k = 0.0, c = 0.0;
-    film_rows(b, std::min(kDesignFilmEccentricity, b.eps_max), omega_run, &k, &c);
+    film_rows(b, design_eccentricity(m, b, omega_run), omega_run, &k, &c);
     add_pair(m, l, b.journal, b.housing, k, c, "oil film " + b.name);
   }
   const double g = std::hypot(m.gravity[0], m.gravity[1]);
@@ -197,7 +294,7 @@ StepLimits estimate_step(const Model& m, double omega_run, double safety) {
   StepLimits out;
   out.dt_stable = kInf;
   for (int d = 0; d < m.num_dof; ++d) {
-    const double dt = critical_step(l.k[d], l.c[d], 1.0 / m.inv_inertia[d]);
+    const double dt = critical_step(l.k[d], l.c[d], 1.0 / m.inv_inertia[d], kind);
     if (dt < out.dt_stable) {
       out.dt_stable = dt;
       out.limited_by = l.label[d].empty() ? m.element_names[m.dof_element[d]] : l.label[d];
@@ -207,7 +304,8 @@ StepLimits estimate_step(const Model& m, double omega_run, double safety) {
   return out;
 }
 
-ResolutionBounds resolution_bounds(const Model& m, double omega_run, double dt, double safety) {
+ResolutionBounds resolution_bounds(const Model& m, double omega_run, double dt, double safety,
+                                   IntegratorKind kind) {
   const DofLoads l = structural_loads(m);
   ResolutionBounds out;
   const double need = dt / safety;  // the critical step must stay above this
@@ -215,7 +313,7 @@ ResolutionBounds resolution_bounds(const Model& m, double omega_run, double dt, 
     auto critical_at = [&](double eps) {
       double k = 0.0, c = 0.0;
       film_rows(b, eps, omega_run, &k, &c);
-      return pair_critical(m, l, b.journal, b.housing, k, c);
+      return pair_critical(m, l, b.journal, b.housing, k, c, kind);
     };
     double bound = kInf;
     if (critical_at(b.eps_max) < need) {
@@ -232,7 +330,7 @@ ResolutionBounds resolution_bounds(const Model& m, double omega_run, double dt, 
     auto critical_at = [&](double s) {
       double k = 0.0, damping = 0.0;
       contact_rows(c, s, &k, &damping);
-      return pair_critical(m, l, c.inner, c.outer, k, damping);
+      return pair_critical(m, l, c.inner, c.outer, k, damping, kind);
     };
     double bound = kInf;
     if (critical_at(c.max_penetration) < need) {

@@ -78,42 +78,15 @@ Eigen::MatrixXd section_points(const PoincareSeries& p, double length, double om
   return pts;
 }
 
-// One revolution of fixed steps from a state at a section (steady speed).
-class RevolutionStepper {
- public:
-  RevolutionStepper(const Model& m, const RunResult& run, double omega) : m_(m), ws_(m) {
-    ws_.drive.omega_run = omega;
-    ws_.drive.omega_start = omega;
-    steps_ = run.steps_per_revolution;
-    dt_ = kTwoPi / omega / steps_;
-    kind_ = run.integrator == "rk4" ? IntegratorKind::rk4
-            : run.integrator == "central_difference" ? IntegratorKind::central_difference
-                                                     : IntegratorKind::leapfrog;
-  }
-  void prepare(State& s) { start_integration(m_, kind_, dt_, s, ws_, false); }
-  bool advance(State& s) {
-    const double t0 = s.t;
-    const std::int64_t k0 = s.step;
-    for (int i = 0; i < steps_; ++i) {
-      if (!step(m_, s, ws_)) return false;
-      ws_.refine = RefineReason::none;
-      s.t = t0 + static_cast<double>(s.step - k0) * dt_;
-    }
-    return true;
-  }
-
- private:
-  const Model& m_;
-  Workspace ws_;
-  IntegratorKind kind_;
-  int steps_ = 0;
-  double dt_ = 0.0;
-};
-
 // Largest Lyapunov exponent per revolution from the final state of the run.
 analysis::LyapunovResult lyapunov_of(const Model& m, const RunResult& run, double omega,
-                                     double length) {
-  RevolutionStepper stepper(m, run, omega);
+                                     double length, double tolerance) {
+  // The run's own method; the perturbed trajectory replays the reference's adaptive steps.
+  const IntegratorKind kind = run.integrator == "rk4"                  ? IntegratorKind::rk4
+                              : run.integrator == "central_difference" ? IntegratorKind::central_difference
+                              : run.integrator == "dopri5"             ? IntegratorKind::dopri5
+                                                                       : IntegratorKind::leapfrog;
+  RevolutionAdvancer stepper(m, kind, run.steps_per_revolution, omega, tolerance);
   State reference = run.final_state;
   stepper.prepare(reference);
   State perturbed = reference;
@@ -123,8 +96,10 @@ analysis::LyapunovResult lyapunov_of(const Model& m, const RunResult& run, doubl
     perturbed.q[d] += kLyapunovSeparation * length;
   }
   bool failed = false;
+  bool reference_turn = true;  // largest_lyapunov advances the reference, then the perturbed
   auto advance = [&](State& s) {
-    if (!stepper.advance(s)) failed = true;
+    if (!stepper.advance(s, !reference_turn)) failed = true;
+    reference_turn = !reference_turn;
   };
   auto distance = [&](const State& a, const State& b) {
     if (failed) return std::numeric_limits<double>::quiet_NaN();
@@ -258,7 +233,7 @@ SpeedResult run_speed(const JobDesc& job, const Model& m, double rpm, const Stat
                              !out.classification.evidence.transient);
     if (job.analysis.lyapunov && needs_lle && out.run.status == RunStatus::completed &&
         omega > 0.0 && !(cancel && cancel->load())) {
-      in.lyapunov = lyapunov_of(m, out.run, omega, length);
+      in.lyapunov = lyapunov_of(m, out.run, omega, length, cfg.tolerance);
       out.classification = analysis::classify(pts, in, opt);
     }
   }

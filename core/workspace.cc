@@ -28,6 +28,18 @@ Workspace::Workspace(const Model& m) {
   shaft_f.assign(m.max_shaft_nodes, 0.0);
   shaft_scratch.assign(scratch, 0.0);
   stage_slip.assign(kMaxStages, std::vector<double>(m.contacts.size(), 0.0));
+  closed_at_start.assign(m.contacts.size(), 0);
+  for (Eigen::VectorXd* x : {&q_start, &v_start, &q_trial, &v_trial, &event_q, &event_v}) {
+    *x = Eigen::VectorXd::Zero(n);
+  }
+  weight_q = Eigen::VectorXd::Ones(n);
+  weight_v = Eigen::VectorXd::Ones(n);
+  for (int i = 0; i < 3; ++i) {
+    dense_q[i] = Eigen::VectorXd::Zero(n);
+    dense_v[i] = Eigen::VectorXd::Zero(n);
+  }
+  stage_hist.assign(m.contacts.size(), ContactHistory{});
+  stage_contact.assign(kMaxStages, std::vector<ContactEval>(m.contacts.size()));
   film_eccentricity_bound.assign(m.bearings.size(), std::numeric_limits<double>::infinity());
   penetration_bound.assign(m.contacts.size(), std::numeric_limits<double>::infinity());
 }

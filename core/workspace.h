@@ -47,6 +47,20 @@ struct Workspace {
   std::vector<double> spin_accel;                   // [rad/s^2] per element, last evaluation
   std::vector<double> shaft_w, shaft_f, shaft_scratch;
   std::vector<std::vector<double>> stage_slip;      // per stage, per contact slip speed [m/s]
+  std::vector<unsigned char> closed_at_start;       // per contact: in contact at the step start
+
+  // ---- adaptive methods (core/integrators/dopri5.h) ----
+  Eigen::VectorXd q_start, v_start;                 // the step start
+  Eigen::VectorXd q_trial, v_trial;                 // the 5th-order solution of the trial
+  Eigen::VectorXd weight_q, weight_v;               // 1 / atol per DOF
+  double atol_length = 0.0;                         // [m] tol * L: stuck tangential springs
+  Eigen::VectorXd dense_q[3], dense_v[3];           // continuous-extension coefficients
+  Eigen::VectorXd event_q, event_v;                 // dense-output scratch (event location)
+  std::vector<ContactHistory> stage_hist;           // tangential history seen by a stage
+  std::vector<std::vector<ContactEval>> stage_contact;  // per stage, per contact
+  bool fsal_valid = false;                          // stage 0 holds the derivative at the state
+  bool fsal_pending = false;                        // stage 6 becomes stage 0 at the next trial
+  bool dense_ready = false;                         // dense_q/v hold the last trial's extension
 
   // ---- drive trigonometry (rotation recurrence at constant speed) ----
   double trig_t = -1.0;           // time of the cached cos/sin of the drive phase

@@ -71,5 +71,21 @@ bool finite_state(const Model& m, const State& s, Workspace& ws) {
   return false;
 }
 
+void stage_histories(const Model& m, const State& s, Workspace& ws, const double* a, int i,
+                     double h) {
+  for (std::size_t c = 0; c < m.contacts.size(); ++c) {
+    double f = s.contacts[c].tangential_force;
+    for (int j = 0; j < i; ++j) f += h * a[j] * ws.stage_slip[j][c];
+    ws.stage_hist[c].tangential_force = f;
+    ws.stage_hist[c].in_contact = s.contacts[c].in_contact;
+  }
+}
+
+void mark_closed_at_start(const Model& m, Workspace& ws) {
+  for (std::size_t c = 0; c < m.contacts.size(); ++c) {
+    ws.closed_at_start[c] = ws.contact_eval[c].penetration > 0.0 ? 1 : 0;
+  }
+}
+
 }  // namespace detail
 }  // namespace rotordem::core

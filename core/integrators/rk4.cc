@@ -1,9 +1,9 @@
 // Classic fixed-step Runge-Kutta (RK4) on q' = v, v' = M^-1 F(t, q, v).
 //
-// Tangential springs: stage i sees the committed history advanced by its own spring rate
-// over c_i h (frozen history, no commit inside the step). On acceptance the history is
-// committed with the RK4-weighted rate, F_t = cap(F_t,n + h (r1 + 2 r2 + 2 r3 + r4)/6), capped
-// with the friction limit of the last stage.
+// Tangential springs are one more state per contact with rate r = -K_s v_t: stage i sees
+// F_t,n + h sum_j a_ij r_j (frozen history, no commit inside the step); the step commits
+// F_t,n+1 = cap(F_t,n + h (r1 + 2 r2 + 2 r3 + r4)/6) with the friction limit of the last
+// stage, or clears it when the last stage is separated.
 #include "core/dynamics.h"
 #include "core/integrators/integrator.h"
 
@@ -11,9 +11,13 @@ namespace rotordem::core::detail {
 
 namespace {
 
+// Rows of the RK4 Butcher matrix (a_ij, j < i).
+constexpr double kA[4][3] = {{0, 0, 0}, {0.5, 0, 0}, {0, 0.5, 0}, {0, 0, 1}};
+
 void stage(const Model& m, State& s, Workspace& ws, int i, double t, const Eigen::VectorXd& q,
-           const Eigen::VectorXd& v, double slip_dt) {
-  evaluate_forces(m, t, q, v, s.contacts, slip_dt, ws, ws.force);
+           const Eigen::VectorXd& v, double h) {
+  stage_histories(m, s, ws, kA[i], i, h);
+  evaluate_forces(m, t, q, v, ws.stage_hist, 0.0, ws, ws.force);
   ws.stage_q[i] = v;
   ws.stage_v[i] = ws.force.cwiseProduct(m.inv_inertia);
   for (std::size_t c = 0; c < m.contacts.size(); ++c) {
@@ -26,13 +30,14 @@ void stage(const Model& m, State& s, Workspace& ws, int i, double t, const Eigen
 bool step_rk4(const Model& m, State& s, Workspace& ws) {
   const double h = ws.dt;
   const double t = s.t;
-  stage(m, s, ws, 0, t, s.q, s.v, 0.0);
+  stage(m, s, ws, 0, t, s.q, s.v, h);
+  if (!m.contacts.empty()) mark_closed_at_start(m, ws);
   ws.q_stage = s.q + (0.5 * h) * ws.stage_q[0];
   ws.v_stage = s.v + (0.5 * h) * ws.stage_v[0];
-  stage(m, s, ws, 1, t + 0.5 * h, ws.q_stage, ws.v_stage, 0.5 * h);
+  stage(m, s, ws, 1, t + 0.5 * h, ws.q_stage, ws.v_stage, h);
   ws.q_stage = s.q + (0.5 * h) * ws.stage_q[1];
   ws.v_stage = s.v + (0.5 * h) * ws.stage_v[1];
-  stage(m, s, ws, 2, t + 0.5 * h, ws.q_stage, ws.v_stage, 0.5 * h);
+  stage(m, s, ws, 2, t + 0.5 * h, ws.q_stage, ws.v_stage, h);
   ws.q_stage = s.q + h * ws.stage_q[2];
   ws.v_stage = s.v + h * ws.stage_v[2];
   stage(m, s, ws, 3, t + h, ws.q_stage, ws.v_stage, h);

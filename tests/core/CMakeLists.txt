@@ -8,6 +8,7 @@ add_executable(core_tests
   jeffcott_test.cc
   oil_film_test.cc
   rub_jeffcott_test.cc
+  stress_test.cc
   torsion_test.cc
 )
 target_link_libraries(core_tests PRIVATE rotordem_core rotordem_test_scenes GTest::gtest_main

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "core/integrators/dopri5.h"
 #include "core/integrators/integrator.h"
 #include "core/simulate.h"
 #include "core/workspace.h"
@@ -89,6 +90,41 @@ TEST(Allocation, StepAllocatesNothing) {
     EXPECT_EQ(g_allocations.load(), 0) << integrator_name(kind);
     EXPECT_EQ(ws.fault, StepFault::none) << integrator_name(kind);
   }
+}
+
+// The adaptive Dormand-Prince step (trial, contact-event check, accept, dense output) too.
+TEST(Allocation, Dopri5StepAllocatesNothing) {
+  auto model = compile_or_throw(everything());
+  RunConfig cfg;
+  cfg.speed_rpm = 6000.0;
+  State s = initial_state(*model, cfg);
+  Workspace ws(*model);
+  ws.drive.omega_run = rpm_to_rad_s(6000.0);
+  set_error_weights(*model, 1e-6, error_length_scale(*model), ws.drive.omega_run, ws);
+  Eigen::VectorXd q = s.q, v = s.v;
+  StepController control;
+  double h = 1e-6;
+  auto run = [&](int steps) {
+    for (int i = 0; i < steps; ++i) {
+      const double err = dopri5_trial(*model, s, ws, h);
+      double theta = 1.0;
+      if (err <= 1.0 && dopri5_contact_event(*model, ws, h, 1e-6, &theta) < 0) {
+        const double next = control.next(h, err, true);
+        dopri5_accept(*model, s, ws, h);
+        dopri5_dense(ws, h, 0.5, q, v);
+        h = std::min(next, 1e-5);
+      } else {
+        h = err <= 1.0 ? theta * h : control.next(h, err, false);
+      }
+    }
+  };
+  run(2000);  // warm up, reach the contact
+  g_allocations = 0;
+  g_counting = true;
+  run(20000);
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(ws.fault, StepFault::none);
 }
 
 // The counter itself works (so the test above can fail).

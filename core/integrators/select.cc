@@ -1,0 +1,95 @@
+#include "core/integrators/select.h"
+
+#include <cmath>
+
+namespace rotordem::core {
+
+namespace {
+
+// Flexible bending links in a chain from which the scene counts as multi-span.
+constexpr int kMultiSpanLinks = 3;
+
+// True when pair c cannot close while every oil film holds: its inner element moves with a
+// journal (same rigid body) whose bearing clearance is smaller than the pair's gap, and both
+// outer rings are fixed at the same centre.
+bool unreachable(const Model& m, const ContactPair& c) {
+  if (c.bearing >= 0) return true;  // the metal contact of a bearing: closes only if the film breaks
+  const int d = m.dof[c.inner];
+  if (d < 0 || m.dof[c.outer] >= 0) return false;
+  for (const Bearing& b : m.bearings) {
+    if (m.dof[b.journal] != d || m.dof[b.housing] >= 0) continue;
+    const Vec2& ro = m.rest_position[c.outer];
+    const Vec2& rh = m.rest_position[b.housing];
+    const Vec2& ri = m.rest_position[c.inner];
+    const Vec2& rj = m.rest_position[b.journal];
+    const double offset = std::hypot((ri[0] - rj[0]) - (ro[0] - rh[0]), (ri[1] - rj[1]) - (ro[1] - rh[1]));
+    if (b.clearance + offset < c.gap) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+const char* regime_name(SceneRegime regime) {
+  switch (regime) {
+    case SceneRegime::oil_film:
+      return "oil film";
+    case SceneRegime::rub:
+      return "rub";
+    case SceneRegime::multi_span:
+      return "multi-span";
+    case SceneRegime::structural:
+      return "structural";
+  }
+  return "";
+}
+
+SceneRegime scene_regime(const Model& m, double /*omega*/) {
+  int flexible = 0;
+  for (const BendingLink& l : m.bending) {
+    if (m.dof[l.a] >= 0 && m.dof[l.b] >= 0) ++flexible;
+  }
+  if (!m.shafts.empty() || flexible >= kMultiSpanLinks) return SceneRegime::multi_span;
+  for (const ContactPair& c : m.contacts) {
+    if (!unreachable(m, c)) return SceneRegime::rub;
+  }
+  return m.bearings.empty() ? SceneRegime::structural : SceneRegime::oil_film;
+}
+
+IntegratorChoice choose_integrator(const Model& m, const RunConfig& cfg, double omega) {
+  IntegratorChoice out;
+  out.regime = scene_regime(m, omega);
+  if (!(omega > 0.0)) {
+    out.kind = IntegratorKind::leapfrog;
+    out.reason = "no drive speed (contact and friction micro-tests): leapfrog at its stability step "
+                 "resolves the contact; dopri5 lets an undamped stuck tangential spring ring at the "
+                 "friction limit (tests/core/contact_test.cc, LaunchedDisk)";
+    return out;
+  }
+  if (cfg.dt > 0.0 || cfg.steps_per_revolution > 0) {
+    out.kind = IntegratorKind::leapfrog;
+    out.reason = "a fixed step was given: leapfrog (second order, one evaluation per step)";
+    return out;
+  }
+  switch (out.regime) {
+    case SceneRegime::oil_film:
+      out.kind = IntegratorKind::dopri5;
+      out.reason = "oil film only: smooth, not stiff; dopri5 reaches the tolerance with the fewest evaluations";
+      break;
+    case SceneRegime::rub:
+      out.kind = IntegratorKind::dopri5;
+      out.reason = "rub: dopri5 locates contact onsets and resolves each impact by error control";
+      break;
+    case SceneRegime::multi_span:
+      out.kind = IntegratorKind::leapfrog;
+      out.reason = "multi-span: stiff structural modes set the step; leapfrog has the largest stable step per evaluation";
+      break;
+    case SceneRegime::structural:
+      out.kind = IntegratorKind::dopri5;
+      out.reason = "structural: smooth; dopri5";
+      break;
+  }
+  return out;
+}
+
+}  // namespace rotordem::core
