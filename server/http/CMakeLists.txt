@@ -16,6 +16,7 @@ add_custom_command(
 
 add_library(rotordem_server STATIC
   config.cc
+  healthcheck.cc
   job_queue.cc
   job_service.cc
   job_store.cc

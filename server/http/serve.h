@@ -9,4 +9,9 @@ namespace rotordem::server {
 // names the option), 1 when the server cannot start (data directory, store, address).
 int serve_main(int argc, char** argv);
 
+// `rotordem healthcheck [--listen HOST:PORT] [--path /livez] [--timeout 3]`: exit 0 when the
+// server answers 200 (the container's HEALTHCHECK; no curl in the runtime image). argv[1] may be
+// "healthcheck" (skipped).
+int healthcheck_main(int argc, char** argv);
+
 }  // namespace rotordem::server

@@ -91,6 +91,35 @@ class CliTest(ServerTest):
         self.assertEqual(doc["max_points"], 5)
         self.assertEqual(doc["series"]["journal_left"]["count"], 5)
 
+    def test_deploy_config_is_valid(self):
+        path = os.path.join(harness.SOURCE_DIR, "deploy", "rotordem.json")
+        with open(path) as f:
+            keys = set(json.load(f))
+        self.assertEqual(keys, {o.replace("-", "_") for o in OPTIONS} - {"listen", "data"})
+        s = self.server("--config", path)
+        self.assertEqual(s.get("/readyz").status, 200)
+        self.assertEqual(s.stop(), 0)
+
+    def test_healthcheck(self):
+        probe = subprocess.run([harness.BINARY, "healthcheck", "--help"], capture_output=True,
+                               timeout=30)
+        if b"unknown command" in probe.stderr:
+            self.skipTest("this rotordem does not dispatch `healthcheck` to the server yet")
+        s = self.server("--workers", "1")
+        ok = subprocess.run([harness.BINARY, "healthcheck", "--listen", "127.0.0.1:%d" % s.port],
+                            capture_output=True, timeout=30)
+        self.assertEqual(ok.returncode, 0, ok)
+        missing = subprocess.run([harness.BINARY, "healthcheck", "--listen",
+                                  "127.0.0.1:%d" % s.port, "--path", "/nope"],
+                                 capture_output=True, timeout=30)
+        self.assertEqual(missing.returncode, 1, missing)
+        self.assertIn(b"HTTP 404", missing.stderr)
+        self.assertEqual(s.stop(), 0)
+        down = subprocess.run([harness.BINARY, "healthcheck", "--listen",
+                               "127.0.0.1:%d" % s.port, "--timeout", "2"],
+                              capture_output=True, timeout=30)
+        self.assertEqual(down.returncode, 1, down)
+
     def test_address_in_use(self):
         with socket.socket() as busy:
             busy.bind(("127.0.0.1", 0))

@@ -1,0 +1,52 @@
+# rotordem serve in a container.
+#
+#   docker build -t rotordem .
+#   docker run -d --name rotordem -p 8080:8080 -v rotordem-data:/data rotordem [--workers 4 ...]
+#   docker stop -t 40 rotordem        # SIGTERM: drains (drain_grace 30 s + 5 s for requests)
+#
+# Two stages: a Debian bookworm build stage with the -dev packages (the same Debian packages as
+# scripts/install_deps.sh, without the test ones), and a bookworm-slim runtime stage with only
+# the shared libraries the binary links (HDF5 C and C++, SQLite, libstdc++; apt brings their own
+# dependencies). The server runs as PID 1 (exec form, no shell): it receives SIGTERM itself and
+# drains. It runs as an unprivileged user; its data (job store and result files) live in the
+# /data volume, so a new container with the same volume serves the finished jobs and re-runs the
+# interrupted ones. Extra `docker run` arguments are appended to the serve command line.
+#
+# HEALTHCHECK: `rotordem healthcheck` (a GET /livez with a deadline, built into the binary)
+# rather than curl: the runtime image needs no HTTP client program, and the check cannot hang.
+
+FROM debian:bookworm AS build
+ARG DEBIAN_FRONTEND=noninteractive
+RUN apt-get update \
+ && apt-get install -y --no-install-recommends \
+      build-essential cmake ninja-build pkg-config \
+      libeigen3-dev libboost1.81-dev nlohmann-json3-dev libhdf5-dev libsqlite3-dev \
+ && rm -rf /var/lib/apt/lists/*
+WORKDIR /src
+COPY . .
+RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DROTORDEM_BUILD_TESTS=OFF \
+ && cmake --build /build --target rotordem \
+ && install -D -m 0755 /build/server/rotordem /out/rotordem \
+ && strip /out/rotordem
+
+FROM debian:bookworm-slim AS runtime
+ARG DEBIAN_FRONTEND=noninteractive
+RUN apt-get update \
+ && apt-get install -y --no-install-recommends \
+      libhdf5-103-1 libhdf5-cpp-103-1 libsqlite3-0 libstdc++6 \
+ && rm -rf /var/lib/apt/lists/*
+RUN groupadd --system --gid 10001 rotordem \
+ && useradd --system --uid 10001 --gid rotordem --home-dir /data --no-create-home \
+      --shell /usr/sbin/nologin rotordem \
+ && mkdir -p /data \
+ && chown rotordem:rotordem /data
+COPY --from=build /out/rotordem /usr/local/bin/rotordem
+COPY api/examples /usr/local/share/rotordem/examples
+USER rotordem:rotordem
+WORKDIR /data
+VOLUME ["/data"]
+EXPOSE 8080
+STOPSIGNAL SIGTERM
+HEALTHCHECK --interval=30s --timeout=5s --start-period=10s --retries=3 \
+  CMD ["/usr/local/bin/rotordem", "healthcheck", "--listen", "127.0.0.1:8080", "--timeout", "3"]
+ENTRYPOINT ["/usr/local/bin/rotordem", "serve", "--listen", "0.0.0.0:8080", "--data", "/data"]
