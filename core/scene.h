@@ -168,6 +168,7 @@ struct ShaftDesc {
 
 struct Scene {
   std::string name;
+  std::string description;  // free text, kept with the results
   std::vector<ElementDesc> elements;
   std::vector<BendingLinkDesc> bending_links;
   std::vector<TorsionLinkDesc> torsion_links;

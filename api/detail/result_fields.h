@@ -27,6 +27,10 @@ void for_each_column(const S& s, F&& f) {
   f("y", "m", s.y);
   f("vx", "m/s", s.vx);
   f("vy", "m/s", s.vy);
+  if constexpr (std::same_as<S, core::OrbitSeries>) {
+    f("spin_angle", "rad", s.spin_angle);
+    f("spin_rate", "rad/s", s.spin_rate);
+  }
 }
 
 // `phase` holds core::ContactPhase codes (see contact_phase_codes()).

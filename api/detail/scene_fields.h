@@ -389,7 +389,7 @@ struct FieldsOf<core::Scene> {
   template <class V, class S>
   static void visit(V& v, S& s) {
     v.field("name", s.name, {.description = "Scene name", .required = true, .non_empty = true});
-    v.ignored("description", {.description = kDocumentDescription});
+    v.field("description", s.description, {.description = kDocumentDescription});
     v.field("elements", s.elements,
             {.description = "The DEM elements", .required = true, .min_items = 1});
     v.field("bending_links", s.bending_links, {.description = "Bending spring-dampers"});

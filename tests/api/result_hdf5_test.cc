@@ -32,6 +32,8 @@ const std::map<std::string, std::string> kUnits = {{"t", "s"},
                                                    {"y", "m"},
                                                    {"vx", "m/s"},
                                                    {"vy", "m/s"},
+                                                   {"spin_angle", "rad"},
+                                                   {"spin_rate", "rad/s"},
                                                    {"normal_force", "N"},
                                                    {"tangential_force", "N"},
                                                    {"penetration", "m"},
@@ -206,8 +208,9 @@ TEST_F(ResultHdf5, EveryDatasetHasItsUnits) {
       EXPECT_TRUE(std::regex_search(units, std::regex("^SI per DOF"))) << path << ": " << units;
     }
   });
-  constexpr int kDatasets = 1 + 1 + 5 + 5 + 5 + 4 + 6 + 5;  // scene, warnings, series, extremes,
-  EXPECT_EQ(count, kDatasets);                              // final_state
+  // scene, warnings, orbit (7), poincare, contacts, bearings, extremes, final_state
+  constexpr int kDatasets = 1 + 1 + 7 + 5 + 5 + 4 + 6 + 5;
+  EXPECT_EQ(count, kDatasets);
 }
 
 TEST_F(ResultHdf5, DivergedRunRecordsWhereAndWhy) {

@@ -22,6 +22,7 @@ using testing::source_path;
 core::Scene full_scene() {
   core::Scene s;
   s.name = "full";
+  s.description = "every field set";
   core::ElementDesc rotor;
   rotor.name = "rotor";
   rotor.shape = core::ElementShape::ring;

@@ -36,6 +36,8 @@ core::RunResult synthetic_result(core::RunStatus status) {
     orbit.y.push_back(kOrbitAmplitude * std::sin(omega * t));
     orbit.vx.push_back(-kOrbitAmplitude * omega * std::sin(omega * t));
     orbit.vy.push_back(kOrbitAmplitude * omega * std::cos(omega * t));
+    orbit.spin_angle.push_back(omega * t);
+    orbit.spin_rate.push_back(omega);
     contact.t.push_back(t);
     contact.normal_force.push_back(100.0 * static_cast<double>(i % 7));
     contact.tangential_force.push_back(10.0 * static_cast<double>(i % 7));
