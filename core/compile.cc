@@ -483,9 +483,11 @@ struct Compiler {
     }
   }
 
-  // Compiles one rub-impact pair; r_inner/r_outer given (elements' radii, or a bearing's).
+  // Compiles one rub-impact pair with radii r_inner/r_outer (elements', or a bearing's). `p` points at its law (material and damping errors),
+  // `pair` at the pair itself (geometric errors: sizes, fixed ends, initial interference).
   bool compile_contact(int inner, int outer, double r_inner, double r_outer,
-                       const ContactLawDesc& law, const std::string& p, ContactPair* out) {
+                       const ContactLawDesc& law, const std::string& p, const std::string& pair,
+                       ContactPair* out) {
     const ElementDesc& ei = elements[inner];
     const ElementDesc& eo = elements[outer];
     bool ok = true;
@@ -506,7 +508,7 @@ struct Compiler {
     }
     const double gap = r_outer - r_inner;
     if (gap < 0.0) {
-      error(p, "the disk (radius " + fmt(r_inner) + " m) is larger than the ring bore (" +
+      error(pair, "the disk (radius " + fmt(r_inner) + " m) is larger than the ring bore (" +
                    fmt(r_outer) + " m)");
       ok = false;
     } else if (gap == 0.0 && law.effective_radius == 0.0 && law.law == NormalLaw::hertz) {
@@ -515,7 +517,7 @@ struct Compiler {
       ok = false;
     }
     if (!moving(inner) && !moving(outer)) {
-      error(p, "both elements of the contact are fixed");
+      error(pair, "both elements of the contact are fixed");
       ok = false;
     }
     if (!ok) return false;
@@ -559,7 +561,7 @@ struct Compiler {
     const double dy = ei.initial_position[1] - eo.initial_position[1];
     const double s = std::hypot(dx, dy) - gap;
     if (s > c.max_penetration) {
-      error(p, "the disk starts " + fmt(s) + " m deep in the ring (bound " +
+      error(pair, "the disk starts " + fmt(s) + " m deep in the ring (bound " +
                    fmt(c.max_penetration) + " m): move its initial_position");
       return false;
     }
@@ -594,7 +596,7 @@ struct Compiler {
         continue;
       }
       ContactPair c;
-      if (compile_contact(in, out, elements[in].radius, elements[out].radius, cd.law, p + "/law", &c)) {
+      if (compile_contact(in, out, elements[in].radius, elements[out].radius, cd.law, p + "/law", p, &c)) {
         m.contacts.push_back(c);
       }
     }
@@ -653,7 +655,7 @@ struct Compiler {
         continue;
       }
       ContactPair c;
-      if (!compile_contact(j, h, r, r + bd.clearance, bd.contact, p + "/contact", &c)) continue;
+      if (!compile_contact(j, h, r, r + bd.clearance, bd.contact, p + "/contact", p, &c)) continue;
       Bearing b;
       b.journal = j;
       b.housing = h;
