@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <numbers>
 
 #include "core/simulate.h"
@@ -80,6 +81,9 @@ Impact impact(double restitution, ContactDamping damping) {
 
 TEST(HertzImpact, DurationPeakForceAndPenetrationMatchHertzTheory) {
   const Impact i = impact(1.0, ContactDamping::tsuji);
+  std::cout << "Hertz impact: t_c " << i.duration << " s (Hertz " << kDuration << "), F_max "
+            << i.peak_force << " N (" << kForceMax << "), delta_max " << i.peak_penetration
+            << " m (" << kDeltaMax << "), e " << i.restitution << "\n";
   EXPECT_NEAR(i.duration / kDuration, 1.0, kHertzTolerance);
   EXPECT_NEAR(i.peak_force / kForceMax, 1.0, kHertzTolerance);
   EXPECT_NEAR(i.peak_penetration / kDeltaMax, 1.0, kHertzTolerance);
@@ -88,7 +92,9 @@ TEST(HertzImpact, DurationPeakForceAndPenetrationMatchHertzTheory) {
 
 TEST(HertzImpact, TsujiDampingGivesTheInputRestitution) {
   for (double e : {0.1, 0.5, 0.9}) {
-    EXPECT_NEAR(impact(e, ContactDamping::tsuji).restitution, e, kRestitutionTolerance) << e;
+    const double got = impact(e, ContactDamping::tsuji).restitution;
+    std::cout << "Tsuji damping: input e " << e << ", achieved " << got << "\n";
+    EXPECT_NEAR(got, e, kRestitutionTolerance) << e;
   }
 }
 
@@ -97,8 +103,10 @@ TEST(HertzImpact, PaperDampingMissesTheInputRestitutionAsDerived) {
   const double inputs[] = {0.1, 0.5, 0.9};
   const double achieved[] = {0.1413, 0.5396, 0.9101};
   for (int k = 0; k < 3; ++k) {
-    EXPECT_NEAR(impact(inputs[k], ContactDamping::paper).restitution, achieved[k],
-                kRestitutionTolerance);
+    const double got = impact(inputs[k], ContactDamping::paper).restitution;
+    std::cout << "paper eq. (6) damping: input e " << inputs[k] << ", achieved " << got
+              << " (derived " << achieved[k] << ")\n";
+    EXPECT_NEAR(got, achieved[k], kRestitutionTolerance);
   }
 }
 
@@ -137,6 +145,9 @@ TEST(Coulomb, SpinningRotorPressedOnTheCaseSlidesAtTheFrictionLimit) {
   const OrbitSeries& o = r.orbits.at(0);
   // CCW spin: friction on the rotor at the bottom points to -x, so it climbs the left wall.
   const double angle = std::atan2(-o.x.back(), -o.y.back());
+  std::cout << "rotor sliding in its case: |F_t|/F_n = "
+            << std::fabs(cs.tangential_force.back()) / cs.normal_force.back() << " (mu " << kMu
+            << "), rest angle " << angle << " rad (atan mu = " << std::atan(kMu) << ")\n";
   EXPECT_NEAR(angle, std::atan(kMu), kAngleTolerance);
 }
 
@@ -182,6 +193,8 @@ TEST(Coulomb, LaunchedDiskSlidesThenRollsAtTwoThirds) {
     }
   }
   const double t_slip = kV0 / (3 * kMu * kG);
+  std::cout << "slide to roll: slip ends at " << last_slip << " s (v0/(3 mu g) = " << t_slip
+            << "), v_final/v0 " << r.orbits.at(0).vx.back() / kV0 << " (2/3)\n";
   EXPECT_NEAR(last_slip / t_slip, 1.0, kSlipTimeTolerance);
   const OrbitSeries& o = r.orbits.at(0);
   EXPECT_NEAR(o.vx.back() / (2.0 / 3.0 * kV0), 1.0, kVelocityTolerance);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <numbers>
 #include <vector>
 
@@ -60,6 +61,9 @@ TEST_P(JeffcottResponse, AmplitudeAndPhaseMatchClosedForm) {
   const double e = kUnbalance / kMass;
   const double expected = closed_form_amplitude(c.r, c.zeta);
   const double expected_phase = std::atan2(2 * c.zeta * c.r, 1 - c.r * c.r);
+  std::cout << "Jeffcott zeta " << c.zeta << " r " << c.r << ": A/e "
+            << std::hypot(p.x.back(), p.y.back()) / e << " (closed form " << expected << "), phase "
+            << -std::atan2(p.y.back(), p.x.back()) << " rad (closed form " << expected_phase << ")\n";
   for (std::size_t k = 0; k < p.x.size(); ++k) {
     const double amplitude = std::hypot(p.x[k], p.y[k]) / e;
     EXPECT_NEAR(amplitude / expected, 1.0, kAmplitudeTolerance) << "r = " << c.r;
@@ -106,6 +110,8 @@ TEST(JeffcottFreeVibration, DampedFrequency) {
   ASSERT_GE(z.size(), 10u);
   const double period = 2.0 * (z.back() - z.front()) / static_cast<double>(z.size() - 1);
   const double omega_d = kOmegaN * std::sqrt(1 - kZeta * kZeta);
+  std::cout << "free vibration: omega_d " << 2 * std::numbers::pi / period << " rad/s (closed form "
+            << omega_d << ")\n";
   EXPECT_NEAR(2 * std::numbers::pi / period / omega_d, 1.0, kFrequencyTolerance);
 }
 
@@ -138,6 +144,8 @@ TEST(JeffcottEnergy, UndampedEnergyErrorShrinksWithTheStep) {
   for (IntegratorKind kind : {IntegratorKind::leapfrog, IntegratorKind::central_difference}) {
     const double coarse = energy_drift(kind, 50);
     const double fine = energy_drift(kind, 100);
+    std::cout << integrator_name(kind) << ": max energy error " << coarse << " at 50 steps/period, "
+              << fine << " at 100 (ratio " << coarse / fine << ")\n";
     EXPECT_LT(coarse, kBoundAt50) << integrator_name(kind);
     EXPECT_GT(coarse / fine, kMinRatio) << integrator_name(kind);
     EXPECT_LT(coarse / fine, kMaxRatio) << integrator_name(kind);

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <numbers>
 
 #include "core/forces/oil_film.h"
@@ -152,6 +153,9 @@ TEST(OilFilm, LoadedJournalSettlesAtTheClosedFormEquilibrium) {
   double lo = 0.0, hi = 0.999999;
   for (int i = 0; i < 200; ++i) (load_number(0.5 * (lo + hi)) < target ? lo : hi) = 0.5 * (lo + hi);
   const double eps0 = 0.5 * (lo + hi);
+  std::cout << "loaded journal at 3000 rpm: eps " << eps << " (closed form " << eps0 << "), attitude "
+            << psi << " rad (closed form "
+            << std::atan(kPi * std::sqrt(1 - eps0 * eps0) / (4 * eps0)) << ")\n";
   EXPECT_NEAR(eps0, 0.7986, 1e-3) << "reference table (scene S1, reading A)";
   EXPECT_NEAR(eps, eps0, kEccentricityTolerance);
   EXPECT_NEAR(psi, std::atan(kPi * std::sqrt(1 - eps0 * eps0) / (4 * eps0)), kAttitudeTolerance);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 
 #include "core/simulate.h"
 #include "test_scenes.h"
@@ -75,6 +76,9 @@ TEST(RubJeffcott, OnsetSpeedMatchesTheClosedForm) {
   const RunResult above = run_at(onset * (1 + kBracket));
   ASSERT_EQ(below.status, RunStatus::completed);
   ASSERT_EQ(above.status, RunStatus::completed);
+  std::cout << "rub onset wbar " << onset << ": impacts at " << onset * (1 - kBracket) << ": "
+            << below.rub.at(0).impacts << ", contact fraction at " << onset * (1 + kBracket) << ": "
+            << above.rub.at(0).contact_time_fraction << "\n";
   EXPECT_EQ(below.rub.at(0).impacts, 0) << "no rub just below the onset";
   EXPECT_GT(above.rub.at(0).contact_time_fraction, 0.0) << "rub just above the onset";
 }
@@ -96,6 +100,8 @@ TEST_P(FullAnnularRub, RadiusMatchesTheClosedForm) {
   ASSERT_EQ(r.status, RunStatus::completed);
   EXPECT_NEAR(r.rub.at(0).contact_time_fraction, 1.0, 1e-12) << "permanent contact";
   const PoincareSeries& p = r.poincare[0];
+  std::cout << "full annular rub wbar " << wbar << ": A " << std::hypot(p.x.back(), p.y.back()) / kDelta
+            << " delta (closed form " << full_rub_radius(wbar) << ")\n";
   for (std::size_t k = 0; k < p.x.size(); ++k) {
     EXPECT_NEAR(std::hypot(p.x[k], p.y[k]) / kDelta, full_rub_radius(wbar), kRadiusTolerance);
   }

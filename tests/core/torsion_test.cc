@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <numbers>
 #include <vector>
 
@@ -52,11 +53,15 @@ double torsion_frequency(double j1, double j2) {
 }
 
 TEST(Torsion, TwoEqualInertias) {
-  EXPECT_NEAR(torsion_frequency(0.01, 0.01) / 947.416, 1.0, kFrequencyTolerance);
+  const double w = torsion_frequency(0.01, 0.01);
+  std::cout << "torsion J1 = J2 = 0.01: " << w << " rad/s (closed form 947.416)\n";
+  EXPECT_NEAR(w / 947.416, 1.0, kFrequencyTolerance);
 }
 
 TEST(Torsion, UnequalInertias) {
-  EXPECT_NEAR(torsion_frequency(0.05, 0.01) / 733.866, 1.0, kFrequencyTolerance);
+  const double w = torsion_frequency(0.05, 0.01);
+  std::cout << "torsion J1 = 0.05, J2 = 0.01: " << w << " rad/s (closed form 733.866)\n";
+  EXPECT_NEAR(w / 733.866, 1.0, kFrequencyTolerance);
 }
 
 TEST(Torsion, ClosedFormValues) {
