@@ -36,6 +36,10 @@ constexpr double kShortBearingMaxSlenderness = 0.5;
 constexpr double kRadiusMatchTolerance = 1e-3;
 // Two shaft stations closer than this [m] are one node.
 constexpr double kStationMergeDistance = 1e-9;
+// A shaft interval shorter than this fraction of the shaft's median interval is worth a
+// warning: its stiffness EI/L^3 sets the automatic step (1/20: up to a 400 times smaller step,
+// dt ~ L^2 on the node masses).
+constexpr double kShortIntervalFraction = 0.05;
 
 std::string fmt(double x) {
   std::ostringstream os;
@@ -162,13 +166,48 @@ struct Compiler {
     }
   }
 
-  // ---- continuous shafts -> beam nodes ----
+  // ---- continuous shafts -> beam nodes (paper §3) ----
+  //
+  // A shaft is described as an engineer describes one: consecutive segments (length, outer and
+  // bore diameter, E, G, density) from axial position 0, and stations: the DEM elements it
+  // carries at axial positions (journals, disks, seal lands, coupling halves). Supports are not
+  // a shaft property: a station is held by what the scene says about its element (a bearing to
+  // a housing, a support spring, a fixed support), so the beam itself is free-free and its
+  // ends are moment-free. expand_shafts() makes the beam nodes:
+  //   * every station element is a node;
+  //   * nodes are generated at every segment boundary (EI is uniform between two nodes) and
+  //     inside every segment: the pieces between the segment's ends and the stations inside it
+  //     are cut into equal intervals, `divisions` over the segment in proportion to length and
+  //     at least one per piece. A station thus never leaves a sliver next to a division point
+  //     (the stable step scales with the shortest interval squared); a short interval the
+  //     geometry imposes (a station next to a shoulder) is reported as a warning;
+  //   * the shaft's mass and polar inertia are lumped onto the nodes, half of each interval to
+  //     each end (all mass at the nodes, as in the DEM model; the slopes are massless);
+  //   * torsion = true adds a torsion link GJ/L per interval.
+  // Generated nodes ("SHAFT/nodeK") start on the straight line through the initial positions
+  // and velocities of their neighbouring stations, and spin with the shaft (free with torsion,
+  // else driven when a station is driven), so that a contact placed on one sees the surface
+  // speed of the shaft.
+  // compile_shafts() turns each shaft into a ShaftBeam over its nodes: the three-moment
+  // equations with settlement at every node, which is the exact static condensation of the
+  // beam onto its nodes (core/shaft_beam.h). Nothing is reduced to single spans at run time;
+  // the paper's per-span equivalent stiffness and equivalent loads are reported quantities
+  // (core/shaft_reduction.h, `rotordem modes`).
+  // Couplings: an element may be an end station of two shafts (a hinged coupling: common
+  // deflection and spin, no bending moment carried across); a flexible coupling is a bending
+  // link and a torsion link between the end elements of two shafts; a rigid coupling is one
+  // shaft with both rotors' segments.
   struct ShaftNode {
     double position;  // [m]
     int element;      // index into `elements`
   };
   std::vector<std::vector<ShaftNode>> shaft_nodes;
   std::vector<std::vector<double>> shaft_ei;
+  struct ShaftMembership {
+    std::size_t shaft;
+    bool end;  // first or last node of that shaft
+  };
+  std::map<int, ShaftMembership> shaft_of_element;  // station elements already on a shaft
 
   void expand_shafts() {
     shaft_nodes.resize(scene.shafts.size());
@@ -212,7 +251,7 @@ struct Compiler {
 
       // Station elements (must exist among the scene's elements).
       std::vector<ShaftNode> nodes;
-      std::set<int> seen;
+      std::map<int, std::string> station_pointer;
       for (std::size_t k = 0; k < sh.stations.size(); ++k) {
         const ShaftStationDesc& st = sh.stations[k];
         const std::string stp = ptr(sp + "/stations", k);
@@ -223,7 +262,7 @@ struct Compiler {
           continue;
         }
         if (e < 0) continue;
-        if (!seen.insert(e).second) {
+        if (!station_pointer.emplace(e, stp).second) {
           error(stp + "/element", "element \"" + st.element + "\" is placed on this shaft twice");
           continue;
         }
@@ -242,20 +281,18 @@ struct Compiler {
                                       "\" sit at the same axial position");
         }
       }
-      // Generated nodes: segment boundaries and divisions not already occupied by a station.
-      std::vector<double> extra;
-      for (std::size_t k = 0; k < sh.segments.size(); ++k) {
-        const int n = sh.segments[k].divisions;
-        for (int j = 0; j <= n; ++j) {
-          extra.push_back(bounds[k] + sh.segments[k].length * j / n);
-        }
+      const std::vector<ShaftNode> stations = nodes;
+      std::vector<double> station_z;
+      bool driven_station = false;
+      for (const ShaftNode& nd : stations) {
+        station_z.push_back(nd.position);
+        driven_station |= elements[nd.element].spin == SpinMode::driven;
       }
-      const SpinMode node_spin = sh.torsion ? SpinMode::free : SpinMode::none;
+      const SpinMode node_spin = sh.torsion        ? SpinMode::free
+                                 : driven_station ? SpinMode::driven
+                                                  : SpinMode::none;
       int generated = 0;
-      for (double z : extra) {
-        bool taken = false;
-        for (const ShaftNode& nd : nodes) taken |= std::fabs(nd.position - z) < kStationMergeDistance;
-        if (taken) continue;
+      for (double z : shaft_mesh(sh, bounds, station_z)) {
         ElementDesc node;
         node.name = sh.name + "/node" + std::to_string(generated++);
         node.shape = ElementShape::disk;
@@ -264,6 +301,7 @@ struct Compiler {
         node.youngs_modulus = sh.segments[seg].youngs_modulus;
         node.spin = node_spin;
         node.mass = 0.0;
+        interpolate_start(stations, z, &node);
         elements.push_back(node);
         element_pointer.push_back(sp);
         nodes.push_back({z, static_cast<int>(elements.size()) - 1});
@@ -274,6 +312,7 @@ struct Compiler {
         error(sp, "a shaft needs at least two nodes");
         continue;
       }
+      check_shared_stations(si, nodes, station_pointer);
       // Interval properties, lumped masses and polar inertias (half of each interval to each
       // end), torsion links.
       std::vector<double> ei;
@@ -299,6 +338,7 @@ struct Compiler {
                                    elements[nodes[k].element].name, kt, sh.torsion_damping * kt});
         }
       }
+      warn_short_interval(sp, nodes);
       shaft_nodes[si] = nodes;
       shaft_ei[si] = ei;
       if (sh.torsion) {
@@ -311,6 +351,94 @@ struct Compiler {
         }
       }
     }
+  }
+
+  // Positions of the generated nodes of one shaft (ascending): every segment boundary and the
+  // division points, none within kStationMergeDistance of a station (`stations` ascending).
+  static std::vector<double> shaft_mesh(const ShaftDesc& sh, const std::vector<double>& bounds,
+                                        const std::vector<double>& stations) {
+    std::vector<double> points;
+    for (std::size_t k = 0; k < sh.segments.size(); ++k) {
+      const double a = bounds[k], b = bounds[k + 1];
+      std::vector<double> cuts{a};
+      for (double z : stations) {
+        if (z > a + kStationMergeDistance && z < b - kStationMergeDistance) cuts.push_back(z);
+      }
+      cuts.push_back(b);
+      const double per_length = sh.segments[k].divisions / (b - a);  // intervals per metre
+      points.push_back(a);
+      for (std::size_t j = 0; j + 1 < cuts.size(); ++j) {
+        const double p = cuts[j], q = cuts[j + 1];
+        const int pieces = std::max(1, static_cast<int>(std::lround(per_length * (q - p))));
+        for (int i = 1; i < pieces; ++i) points.push_back(p + (q - p) * i / pieces);
+      }
+    }
+    points.push_back(bounds.back());
+    std::vector<double> out;
+    for (double z : points) {
+      const auto near = std::lower_bound(stations.begin(), stations.end(), z - kStationMergeDistance);
+      if (near != stations.end() && *near < z + kStationMergeDistance) continue;  // a station
+      if (!out.empty() && z - out.back() < kStationMergeDistance) continue;        // duplicate
+      out.push_back(z);
+    }
+    return out;
+  }
+
+  // Initial position and velocity of a generated node at z: linear between the neighbouring
+  // stations, those of the nearest station beyond the first or last one.
+  void interpolate_start(const std::vector<ShaftNode>& stations, double z, ElementDesc* node) const {
+    if (stations.empty()) return;
+    const auto upper = std::upper_bound(
+        stations.begin(), stations.end(), z,
+        [](double value, const ShaftNode& s) { return value < s.position; });
+    const ElementDesc& lo = elements[(upper == stations.begin() ? upper : upper - 1)->element];
+    const ElementDesc& hi = elements[(upper == stations.end() ? upper - 1 : upper)->element];
+    double t = 0.0;
+    if (upper != stations.begin() && upper != stations.end()) {
+      t = (z - (upper - 1)->position) / (upper->position - (upper - 1)->position);
+    }
+    for (int k = 0; k < 2; ++k) {
+      node->initial_position[k] = lo.initial_position[k] + t * (hi.initial_position[k] - lo.initial_position[k]);
+      node->initial_velocity[k] = lo.initial_velocity[k] + t * (hi.initial_velocity[k] - lo.initial_velocity[k]);
+    }
+  }
+
+  // Two shafts may share an element only as an end node of both (a hinged coupling).
+  void check_shared_stations(std::size_t si, const std::vector<ShaftNode>& nodes,
+                             const std::map<int, std::string>& station_pointer) {
+    for (std::size_t k = 0; k < nodes.size(); ++k) {
+      const auto st = station_pointer.find(nodes[k].element);
+      if (st == station_pointer.end()) continue;  // generated
+      const bool end = k == 0 || k + 1 == nodes.size();
+      const auto [it, inserted] = shaft_of_element.emplace(st->first, ShaftMembership{si, end});
+      if (inserted) continue;
+      if (!(end && it->second.end)) {
+        error(st->second + "/element",
+              "element \"" + elements[st->first].name + "\" is already on shaft \"" +
+                  scene.shafts[it->second.shaft].name +
+                  "\": two shafts can share only an end element of both (a hinged coupling); "
+                  "couple them flexibly with a bending and a torsion link between end elements");
+      }
+    }
+  }
+
+  // The shortest interval sets the shaft's highest frequency (stiffness ~ EI/L^3 on the
+  // node masses) and so the automatic time step: worth a word when the geometry forces one.
+  void warn_short_interval(const std::string& sp, const std::vector<ShaftNode>& nodes) {
+    std::vector<double> lengths;
+    for (std::size_t k = 1; k < nodes.size(); ++k) lengths.push_back(nodes[k].position - nodes[k - 1].position);
+    std::vector<double> sorted = lengths;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2),
+                     sorted.end());
+    const double median = sorted[sorted.size() / 2];
+    const auto shortest = std::min_element(lengths.begin(), lengths.end());
+    if (*shortest >= kShortIntervalFraction * median) return;
+    const std::size_t k = static_cast<std::size_t>(shortest - lengths.begin());
+    warning(sp, "the interval of " + fmt(*shortest) + " m between \"" +
+                    elements[nodes[k].element].name + "\" and \"" +
+                    elements[nodes[k + 1].element].name + "\" is " + fmt(median / *shortest) +
+                    " times shorter than the median interval (" + fmt(median) +
+                    " m): it limits the automatic time step (stiffness ~ EI/L^3)");
   }
 
   static std::size_t segment_of(const std::vector<double>& bounds, double z) {
@@ -706,22 +834,51 @@ struct Compiler {
     }
   }
 
+  // Runs last: the shaft operators, and a warning for a shaft that nothing holds in bending at
+  // two nodes (forgotten bearings make a shaft fall under gravity or swing as a rigid body).
   void compile_shafts() {
     Model& m = *model;
+    std::vector<bool> held(elements.size(), false);
+    for (int e = 0; e < m.num_elements; ++e) held[e] = m.dof[e] < 0;
+    for (const SupportSpring& s : m.supports) held[s.element] = true;
+    for (const Bearing& b : m.bearings) held[b.journal] = true;
+    for (const BendingLink& l : m.bending) held[l.a] = held[l.b] = true;
+    for (const auto& [e, membership] : shaft_of_element) {
+      if (membership.end) held[e] = held[e] || shared_with_other_shaft(e, membership.shaft);
+    }
     for (std::size_t si = 0; si < scene.shafts.size(); ++si) {
       if (shaft_nodes[si].size() < 2) continue;
       ShaftOperator op;
       op.name = scene.shafts[si].name;
       std::vector<double> positions;
+      int num_held = 0;
       for (const ShaftNode& nd : shaft_nodes[si]) {
         op.nodes.push_back(nd.element);
         positions.push_back(nd.position);
+        num_held += held[nd.element] ? 1 : 0;
+      }
+      if (num_held < 2) {
+        warning(ptr("/shafts", si),
+                "shaft \"" + op.name + "\" is held at " + std::to_string(num_held) +
+                    " node(s) only (bearing journals, fixed or spring supports, links, shared "
+                    "ends): it can move as a rigid body in bending");
       }
       op.beam = ShaftBeam(positions, shaft_ei[si]);
       op.beta = scene.shafts[si].stiffness_proportional_damping;
       m.max_shaft_nodes = std::max(m.max_shaft_nodes, static_cast<int>(op.nodes.size()));
       m.shafts.push_back(std::move(op));
     }
+  }
+
+  // Whether element e, an end station of shaft `first`, is also on another shaft.
+  bool shared_with_other_shaft(int e, std::size_t first) const {
+    for (std::size_t si = 0; si < shaft_nodes.size(); ++si) {
+      if (si == first) continue;
+      for (const ShaftNode& nd : shaft_nodes[si]) {
+        if (nd.element == e) return true;
+      }
+    }
+    return false;
   }
 
   void check_drive() {
