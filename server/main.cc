@@ -8,6 +8,10 @@
 #include "server/http/serve.h"
 #endif
 
+namespace rotordem::cli {
+int modes_main(int argc, char** argv);  // server/cli_modes.cc
+}  // namespace rotordem::cli
+
 namespace {
 
 constexpr const char* kUsage = R"(rotordem - nonlinear rotor dynamics with a discrete element model
@@ -18,6 +22,7 @@ Commands:
   simulate SCENE.json   run one scene at one speed; orbits, contact forces, Poincare samples
   sweep JOB.json        run a job over a speed range and classify the motion at each speed
   validate FILE.json    check a scene or a job document and print every error
+  modes SCENE.json      natural frequencies and mode shapes (lateral, torsion), span reduction
   serve                 start the HTTP service (job queue, worker pool, JSON and HDF5 results)
 
 Run `rotordem <command> --help` for the options of a command.
@@ -35,6 +40,7 @@ int main(int argc, char** argv) {
   if (command == "simulate") return rotordem::cli::simulate_main(argc, argv);
   if (command == "sweep") return rotordem::cli::sweep_main(argc, argv);
   if (command == "validate") return rotordem::cli::validate_main(argc, argv);
+  if (command == "modes") return rotordem::cli::modes_main(argc, argv);
 #ifdef ROTORDEM_WITH_SERVER
   if (command == "serve") return rotordem::server::serve_main(argc, argv);
 #endif
