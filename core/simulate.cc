@@ -29,6 +29,13 @@ constexpr double kLandingTolerance = 1e-7;
 constexpr std::int64_t kPollSteps = 4096;
 // Steps per revolution are capped: beyond this a run is not a sensible request.
 constexpr double kMaxStepsPerRevolution = 1e7;
+// automatic fixed steps (RK4): fewest steps per revolution, and the pilot that refines them
+// until one revolution with dt and dt/2 agrees within the tolerance (growth per iteration from
+// the error and the method's order, with a margin, at least kPilotMinGrowth).
+constexpr double kPilotMinSteps = 16;
+constexpr int kPilotIterations = 8;
+constexpr double kPilotMargin = 1.1;
+constexpr double kPilotMinGrowth = 1.25;
 // A refinement makes the step at least this much smaller, for what was seen plus a margin
 // (eccentricity; a penetration is doubled).
 constexpr double kMinRefinement = 0.7;
@@ -514,13 +521,34 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
   } else {
     const StepLimits lim = estimate_step(m, omega, safety, kind);
     r.step_limited_by = lim.limited_by;
+    // automatic (RK4 for smooth scenes): the accuracy floor is the h vs h/2 pilot below.
+    const bool pilot = cfg.integrator == IntegratorKind::automatic && revolving;
     if (revolving) {
       const double n = std::isfinite(lim.dt) ? std::ceil(period / lim.dt) : 0.0;
-      spr = static_cast<int>(std::min(std::max<double>(n, cfg.min_steps_per_revolution),
-                                      kMaxStepsPerRevolution));
+      const double floor = pilot ? kPilotMinSteps : cfg.min_steps_per_revolution;
+      spr = static_cast<int>(std::min(std::max<double>(n, floor), kMaxStepsPerRevolution));
       dt_nominal = period / spr;
     } else {
       dt_nominal = std::isfinite(lim.dt) ? lim.dt : cfg.duration / 1000.0;
+    }
+    if (pilot) {
+      // One revolution from the start with dt and dt/2: refine until the error of a
+      // revolution is within the tolerance (units of the length scale).
+      const State probe = start ? *start : initial_state(m, cfg);
+      const double tolerance = cfg.tolerance > 0.0 ? cfg.tolerance : 1e-6;
+      const double length = error_length_scale(m);
+      for (int it = 0; it < kPilotIterations; ++it) {
+        const double err = step_halving_error(m, kind, ws.drive, dt_nominal, spr, probe, length);
+        if (err <= tolerance) break;
+        const double grow = std::isfinite(err)
+                                ? std::max(kPilotMinGrowth,
+                                           kPilotMargin * std::pow(err / tolerance,
+                                                                   1.0 / method_order(kind)))
+                                : 2.0;
+        spr = static_cast<int>(std::min(std::ceil(spr * grow), kMaxStepsPerRevolution));
+        dt_nominal = period / spr;
+        r.step_limited_by = "accuracy (h vs h/2 pilot)";
+      }
     }
   }
   if (!(dt_nominal > 0.0) || !std::isfinite(dt_nominal)) {
@@ -569,12 +597,39 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
     seg_step0 = s.step;
     seg_dt = dt;
   };
+  // automatic: the pilot saw the start; the attractor is checked at the window start too (a
+  // transient can grow into a motion the start step does not resolve, e.g. oil whip), and the
+  // step refined with the window restarted until it passes.
+  const bool verify = auto_dt && revolving && cfg.integrator == IntegratorKind::automatic;
+  const double tolerance = cfg.tolerance > 0.0 ? cfg.tolerance : 1e-6;
+  int verifications = 0;
+  bool verified = false;
   auto section = [&](const State& at, double ts, std::int64_t k) {
-    if (line.on_section(at, ts, k, rec, ws, r)) {
-      check_start = at;
-      check_start.t = ts;
-      have_check = true;
+    if (!line.on_section(at, ts, k, rec, ws, r)) return;
+    check_start = at;
+    check_start.t = ts;
+    have_check = true;
+    if (!verify || verified) return;
+    const double err = step_halving_error(m, kind, ws.drive, dt_nominal, spr, at, error_length_scale(m));
+    if (err <= tolerance || verifications >= kPilotIterations) {
+      verified = true;
+      return;
     }
+    ++verifications;
+    const double grow = std::isfinite(err)
+                            ? std::max(kPilotMinGrowth,
+                                       kPilotMargin * std::pow(err / tolerance, 1.0 / method_order(kind)))
+                            : 2.0;
+    const int old_spr = spr;
+    spr = static_cast<int>(std::min(std::ceil(spr * grow), kMaxStepsPerRevolution));
+    dt_nominal = period / spr;
+    apply_bounds(dt_nominal);
+    rec.retune(spr);
+    r.step_limited_by = "accuracy (h vs h/2 on the attractor)";
+    r.warnings.push_back("step refined at t = " + fmt(ts) + " s (one revolution with dt and dt/2 differs by " +
+                         fmt(err) + " > tolerance " + fmt(tolerance) + "): " + std::to_string(old_spr) +
+                         " -> " + std::to_string(spr) + " steps/rev");
+    line.restart();
   };
   State at_section = s;
   auto process_sections = [&](bool have_previous) {
@@ -708,7 +763,7 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
   r.dt = dt_nominal;
   r.steps_per_revolution = spr;
   // ---- resolution check of the final step: h vs h/2 over one revolution ----
-  if (r.status == RunStatus::completed && have_check) {
+  if (r.status == RunStatus::completed && have_check && !verified) {
     const double length = error_length_scale(m);
     const double w_ref = reference_omega(m, omega, cfg.duration);
     const double span = revolving ? period : std::min(t_stop_fixed, kTwoPi / w_ref);

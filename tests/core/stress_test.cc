@@ -223,9 +223,11 @@ TEST(Stress, UnbalanceTenTimesTheClearance) {
 TEST(Stress, BalancedRigFarAboveOilWhip) {
   constexpr double kClearance = 0.25e-3;
   constexpr double kRpm = 14000.0;
-  constexpr double kRadiusAgreement = 1e-3;  // relative, largest journal excursion
+  // Relative, largest journal excursion: the whip cycle runs close to the wall, where the film
+  // force grows like (1 - eps^2)^-2.5, and fixed steps sample the extremum.
+  constexpr double kRadiusAgreement = 5e-3;
   auto model = compile_or_throw(rig(kClearance, 0.0));
-  RunConfig cfg = config(kRpm, 0, 150, "journal_left");
+  RunConfig cfg = config(kRpm, 400, 100, "journal_left");  // the whip's limit cycle
   const RunResult ref = reference(*model, cfg);
   expect_clean(ref);
   const RunResult automatic = simulate(*model, cfg);
