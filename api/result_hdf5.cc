@@ -16,6 +16,7 @@
 #include <tuple>
 #include <vector>
 
+#include "api/detail/hdf5_util.h"
 #include "api/detail/result_fields.h"
 #include "api/scene_json.h"
 #include "api/version.h"
@@ -25,42 +26,15 @@ namespace rotordem::api {
 namespace {
 
 namespace fs = std::filesystem;
+using detail::set_attribute;
+using detail::string_type;
+using detail::write_array;
+using detail::write_string_attribute;
+using detail::write_string_dataset;
 
-constexpr std::size_t kCompressMinElements = 4096;  // smaller datasets stay contiguous
-constexpr hsize_t kChunkElements = 16384;           // 128 KiB of doubles per chunk
-constexpr int kDeflateLevel = 4;                    // good ratio on smooth series, still fast
 constexpr int kSceneJsonIndent = 2;                 // readable in h5dump
 
 constexpr std::string_view kStateUnits = "SI per DOF: m for x/y, rad for spins (core/state.h)";
-
-template <class T>
-struct H5Types;
-template <>
-struct H5Types<double> {
-  static const H5::PredType& file() { return H5::PredType::IEEE_F64LE; }
-  static const H5::PredType& memory() { return H5::PredType::NATIVE_DOUBLE; }
-};
-template <>
-struct H5Types<std::int64_t> {
-  static const H5::PredType& file() { return H5::PredType::STD_I64LE; }
-  static const H5::PredType& memory() { return H5::PredType::NATIVE_INT64; }
-};
-template <>
-struct H5Types<int> {
-  static const H5::PredType& file() { return H5::PredType::STD_I32LE; }
-  static const H5::PredType& memory() { return H5::PredType::NATIVE_INT; }
-};
-template <>
-struct H5Types<std::int8_t> {
-  static const H5::PredType& file() { return H5::PredType::STD_I8LE; }
-  static const H5::PredType& memory() { return H5::PredType::NATIVE_INT8; }
-};
-
-H5::StrType string_type() {
-  H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
-  type.setCset(H5T_CSET_UTF8);
-  return type;
-}
 
 // An element or pair name as an HDF5 link name: '/' separates path components and a leading
 // '.' could form "." or "..", so they (and the escape character) are percent-escaped.
@@ -79,76 +53,6 @@ std::string h5_name(std::string_view name) {
     }
   }
   return out;
-}
-
-void set_attribute(H5::H5Object& object, std::string_view name, const std::string& value) {
-  const H5::StrType type = string_type();
-  H5::Attribute attribute =
-      object.createAttribute(std::string(name), type, H5::DataSpace(H5S_SCALAR));
-  attribute.write(type, value);
-}
-
-template <class T>
-void set_attribute(H5::H5Object& object, std::string_view name, const T& value) {
-  H5::Attribute attribute =
-      object.createAttribute(std::string(name), H5Types<T>::file(), H5::DataSpace(H5S_SCALAR));
-  attribute.write(H5Types<T>::memory(), &value);
-}
-
-// A 1-D dataset; large ones are chunked and compressed.
-template <class T>
-H5::DataSet write_array(H5::Group& group, std::string_view name, const T* data, std::size_t n,
-                        std::string_view units) {
-  const hsize_t dims[1] = {n};
-  const H5::DataSpace space(1, dims);
-  H5::DSetCreatPropList properties;
-  if (n >= kCompressMinElements) {
-    const hsize_t chunk[1] = {std::min<hsize_t>(n, kChunkElements)};
-    properties.setChunk(1, chunk);
-    if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) {
-      properties.setShuffle();
-      properties.setDeflate(kDeflateLevel);
-    }
-  }
-  H5::DataSet dataset =
-      group.createDataSet(std::string(name), H5Types<T>::file(), space, properties);
-  if (n > 0) dataset.write(data, H5Types<T>::memory());
-  set_attribute(dataset, "units", std::string(units));
-  return dataset;
-}
-
-template <class T>
-H5::DataSet write_array(H5::Group& group, std::string_view name, const std::vector<T>& values,
-                        std::string_view units) {
-  return write_array(group, name, values.data(), values.size(), units);
-}
-
-// The C strings of `values`, for a variable-length string array.
-std::vector<const char*> c_strings(const std::vector<std::string>& values) {
-  std::vector<const char*> pointers;
-  for (const std::string& s : values) pointers.push_back(s.c_str());
-  return pointers;
-}
-
-H5::DataSpace array_space(std::size_t n) {
-  const hsize_t dims[1] = {n};
-  return H5::DataSpace(1, dims);
-}
-
-void write_string_dataset(H5::Group& group, std::string_view name,
-                          const std::vector<std::string>& values) {
-  const H5::StrType type = string_type();
-  H5::DataSet dataset = group.createDataSet(std::string(name), type, array_space(values.size()));
-  if (!values.empty()) dataset.write(c_strings(values).data(), type);
-  set_attribute(dataset, "units", std::string());
-}
-
-void write_string_attribute(H5::H5Object& object, std::string_view name,
-                            const std::vector<std::string>& values) {
-  const H5::StrType type = string_type();
-  H5::Attribute attribute =
-      object.createAttribute(std::string(name), type, array_space(values.size()));
-  if (!values.empty()) attribute.write(type, c_strings(values).data());
 }
 
 H5::Group open_or_create_group(H5::Group& parent, const std::string& name) {

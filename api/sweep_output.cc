@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "api/detail/hdf5_util.h"
 #include "api/result_hdf5.h"
 #include "api/result_json.h"
 
@@ -94,64 +95,19 @@ nlohmann::json speed_json(const core::SpeedResult& s) {
           {"poincare", poincare}};
 }
 
-// ---- small HDF5 helpers for the sweep group ----
-
-void write_doubles(H5::Group& g, const std::string& name, const std::vector<double>& v,
-                   const std::string& units) {
-  const hsize_t n = v.size();
-  H5::DataSpace space(1, &n);
-  H5::DataSet ds = g.createDataSet(name, H5::PredType::IEEE_F64LE, space);
-  if (n > 0) ds.write(v.data(), H5::PredType::NATIVE_DOUBLE);
-  H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
-  H5::Attribute a = ds.createAttribute("units", st, H5::DataSpace(H5S_SCALAR));
-  a.write(st, units);
-}
-
-void write_ints(H5::Group& g, const std::string& name, const std::vector<int>& v,
-                const std::string& units) {
-  const hsize_t n = v.size();
-  H5::DataSpace space(1, &n);
-  H5::DataSet ds = g.createDataSet(name, H5::PredType::STD_I32LE, space);
-  if (n > 0) ds.write(v.data(), H5::PredType::NATIVE_INT);
-  H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
-  H5::Attribute a = ds.createAttribute("units", st, H5::DataSpace(H5S_SCALAR));
-  a.write(st, units);
-}
-
-void write_strings(H5::Group& g, const std::string& name, const std::vector<std::string>& v,
-                   const std::string& units) {
-  const hsize_t n = v.size();
-  H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
-  st.setCset(H5T_CSET_UTF8);
-  H5::DataSpace space(1, &n);
-  H5::DataSet ds = g.createDataSet(name, st, space);
-  std::vector<const char*> ptrs;
-  for (const std::string& s : v) ptrs.push_back(s.c_str());
-  if (n > 0) ds.write(ptrs.data(), st);
-  H5::StrType ut(H5::PredType::C_S1, H5T_VARIABLE);
-  H5::Attribute a = ds.createAttribute("units", ut, H5::DataSpace(H5S_SCALAR));
-  a.write(ut, units);
-}
-
-void write_string_attr(H5::H5Object& o, const std::string& name, const std::string& value) {
-  H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
-  st.setCset(H5T_CSET_UTF8);
-  H5::Attribute a = o.createAttribute(name, st, H5::DataSpace(H5S_SCALAR));
-  a.write(st, value);
-}
-
-void write_double_attr(H5::H5Object& o, const std::string& name, double value) {
-  H5::Attribute a = o.createAttribute(name, H5::PredType::IEEE_F64LE, H5::DataSpace(H5S_SCALAR));
-  a.write(H5::PredType::NATIVE_DOUBLE, &value);
-}
+// The sweep group's datasets go through the shared helpers (units attribute, large arrays
+// chunked and compressed).
+using detail::set_attribute;
+using detail::write_array;
+using detail::write_string_dataset;
 
 void write_sweep_group(H5::Group& root, const core::JobDesc& job, const core::SweepResult& r) {
   H5::Group g = root.createGroup("sweep");
-  write_string_attr(g, "plane", plane_name(job.analysis.plane));
-  write_string_attr(g, "start", job.sweep.start == core::SweepStart::cold ? "cold" : "continuation");
-  write_string_attr(g, "direction", job.sweep.direction == core::SweepDirection::up ? "up" : "down");
-  write_double_attr(g, "wall_time_s", r.wall_time_s);
-  write_double_attr(g, "threads", r.threads);
+  set_attribute(g, "plane", std::string(plane_name(job.analysis.plane)));
+  set_attribute(g, "start", std::string(job.sweep.start == core::SweepStart::cold ? "cold" : "continuation"));
+  set_attribute(g, "direction", std::string(job.sweep.direction == core::SweepDirection::up ? "up" : "down"));
+  set_attribute(g, "wall_time_s", r.wall_time_s);
+  set_attribute(g, "threads", r.threads);
   std::vector<double> rpm, confidence, lle, lle_se, k, transient, scale;
   std::vector<int> period, converged, run_index;
   std::vector<std::string> regime, observed, analysis;
@@ -183,27 +139,27 @@ void write_sweep_group(H5::Group& root, const core::JobDesc& job, const core::Sw
       }
     }
   }
-  write_doubles(g, "speed_rpm", rpm, "rpm");
-  write_strings(g, "regime", regime, "");
-  write_ints(g, "period", period, "-");
-  write_doubles(g, "confidence", confidence, "-");
-  write_doubles(g, "lyapunov_per_revolution", lle, "1/rev");
-  write_doubles(g, "lyapunov_standard_error", lle_se, "1/rev");
-  write_doubles(g, "zero_one_k", k, "-");
-  write_doubles(g, "transient_revolutions", transient, "rev");
-  write_ints(g, "transient_converged", converged, "-");
-  write_doubles(g, "length_scale", scale, "m");
-  write_strings(g, "observed_element", observed, "");
-  write_strings(g, "analysis_json", analysis, "JSON (see sweep_summary_json)");
+  write_array(g, "speed_rpm", rpm, "rpm");
+  write_string_dataset(g, "regime", regime, "");
+  write_array(g, "period", period, "-");
+  write_array(g, "confidence", confidence, "-");
+  write_array(g, "lyapunov_per_revolution", lle, "1/rev");
+  write_array(g, "lyapunov_standard_error", lle_se, "1/rev");
+  write_array(g, "zero_one_k", k, "-");
+  write_array(g, "transient_revolutions", transient, "rev");
+  write_array(g, "transient_converged", converged, "-");
+  write_array(g, "length_scale", scale, "m");
+  write_string_dataset(g, "observed_element", observed, "");
+  write_string_dataset(g, "analysis_json", analysis, "JSON (see sweep_summary_json)");
   H5::Group b = g.createGroup("bifurcation");
-  write_string_attr(b, "description",
-                    "Poincare points of each speed's observed element, one row per point");
-  write_ints(b, "run_index", run_index, "-");
-  write_doubles(b, "speed_rpm", b_rpm, "rpm");
-  write_doubles(b, "x", b_x, "m");
-  write_doubles(b, "y", b_y, "m");
-  write_doubles(b, "vx", b_vx, "m/s");
-  write_doubles(b, "vy", b_vy, "m/s");
+  set_attribute(b, "description",
+                std::string("Poincare points of each speed's observed element, one row per point"));
+  write_array(b, "run_index", run_index, "-");
+  write_array(b, "speed_rpm", b_rpm, "rpm");
+  write_array(b, "x", b_x, "m");
+  write_array(b, "y", b_y, "m");
+  write_array(b, "vx", b_vx, "m/s");
+  write_array(b, "vy", b_vy, "m/s");
 }
 
 }  // namespace
@@ -226,12 +182,11 @@ void write_sweep_hdf5(const std::string& path, const nlohmann::json& job_documen
     H5::Group root = file.openGroup("/");
     write_scene(root, job.scene);
     {
-      H5::StrType st(H5::PredType::C_S1, H5T_VARIABLE);
-      st.setCset(H5T_CSET_UTF8);
+      const H5::StrType st = detail::string_type();
       H5::DataSet ds = root.createDataSet("job", st, H5::DataSpace(H5S_SCALAR));
       ds.write(job_document.dump(2), st);
-      write_string_attr(ds, "content_type", "application/json");
-      write_string_attr(ds, "units", "");
+      set_attribute(ds, "content_type", std::string("application/json"));
+      set_attribute(ds, "units", std::string());
     }
     for (std::size_t k = 0; k < result.speeds.size(); ++k) {
       H5::Group run = create_run_group(root, k);
