@@ -339,6 +339,8 @@ class Timeline {
     recording = false;
     record_k_ = -2;
   }
+  // The last discarded section (the first section when nothing is discarded).
+  std::int64_t last_transient_section() const { return std::max(first_k_, discard_k_ - 1); }
   double progress() const {
     const std::int64_t end_k = (record_k_ >= 0 ? record_k_ : discard_k_) + keep_;
     return std::min(1.0, static_cast<double>(next_k - first_k_) /
@@ -532,13 +534,15 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
       dt_nominal = std::isfinite(lim.dt) ? lim.dt : cfg.duration / 1000.0;
     }
     if (pilot) {
-      // One revolution from the start with dt and dt/2: refine until the error of a
-      // revolution is within the tolerance (units of the length scale).
+      // One revolution from the start with dt and dt/2: refine until the error per step (the
+      // revolution's error / steps: the local-error meaning of dopri5's tolerance) is within
+      // the tolerance (units of the length scale).
       const State probe = start ? *start : initial_state(m, cfg);
       const double tolerance = cfg.tolerance > 0.0 ? cfg.tolerance : 1e-6;
       const double length = error_length_scale(m);
       for (int it = 0; it < kPilotIterations; ++it) {
-        const double err = step_halving_error(m, kind, ws.drive, dt_nominal, spr, probe, length);
+        const double err =
+            step_halving_error(m, kind, ws.drive, dt_nominal, spr, probe, length) / spr;
         if (err <= tolerance) break;
         const double grow = std::isfinite(err)
                                 ? std::max(kPilotMinGrowth,
@@ -597,39 +601,48 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
     seg_step0 = s.step;
     seg_dt = dt;
   };
-  // automatic: the pilot saw the start; the attractor is checked at the window start too (a
-  // transient can grow into a motion the start step does not resolve, e.g. oil whip), and the
-  // step refined with the window restarted until it passes.
+  // automatic: the pilot saw the start; the attractor is checked again one revolution before
+  // the transient ends (before the monitor or the window sees a section): a transient can grow
+  // into a motion the start step does not resolve (oil whip). The step is refined until the
+  // check passes, at consecutive sections.
   const bool verify = auto_dt && revolving && cfg.integrator == IntegratorKind::automatic;
   const double tolerance = cfg.tolerance > 0.0 ? cfg.tolerance : 1e-6;
   int verifications = 0;
-  bool verified = false;
+  bool verified = !verify;
+  std::int64_t verify_k = line.last_transient_section();
   auto section = [&](const State& at, double ts, std::int64_t k) {
-    if (!line.on_section(at, ts, k, rec, ws, r)) return;
-    check_start = at;
-    check_start.t = ts;
-    have_check = true;
-    if (!verify || verified) return;
-    const double err = step_halving_error(m, kind, ws.drive, dt_nominal, spr, at, error_length_scale(m));
-    if (err <= tolerance || verifications >= kPilotIterations) {
-      verified = true;
-      return;
+    if (!verified && k >= verify_k) {
+      const double err =
+          step_halving_error(m, kind, ws.drive, dt_nominal, spr, at, error_length_scale(m)) / spr;
+      if (err <= tolerance || verifications >= kPilotIterations) {
+        verified = true;
+      } else {
+        ++verifications;
+        verify_k = k + 1;
+        const double grow = std::isfinite(err)
+                                ? std::max(kPilotMinGrowth,
+                                           kPilotMargin *
+                                               std::pow(err / tolerance, 1.0 / method_order(kind)))
+                                : 2.0;
+        const int old_spr = spr;
+        spr = static_cast<int>(std::min(std::ceil(spr * grow), kMaxStepsPerRevolution));
+        dt_nominal = period / spr;
+        apply_bounds(dt_nominal);
+        rec.retune(spr);
+        r.step_limited_by = "accuracy (h vs h/2 on the attractor)";
+        r.warnings.push_back("step refined at t = " + fmt(ts) +
+                             " s (dt vs dt/2 on the attractor: " + fmt(err) +
+                             " per step > tolerance " + fmt(tolerance) + "): " +
+                             std::to_string(old_spr) + " -> " + std::to_string(spr) +
+                             " steps/rev");
+        line.restart();
+      }
     }
-    ++verifications;
-    const double grow = std::isfinite(err)
-                            ? std::max(kPilotMinGrowth,
-                                       kPilotMargin * std::pow(err / tolerance, 1.0 / method_order(kind)))
-                            : 2.0;
-    const int old_spr = spr;
-    spr = static_cast<int>(std::min(std::ceil(spr * grow), kMaxStepsPerRevolution));
-    dt_nominal = period / spr;
-    apply_bounds(dt_nominal);
-    rec.retune(spr);
-    r.step_limited_by = "accuracy (h vs h/2 on the attractor)";
-    r.warnings.push_back("step refined at t = " + fmt(ts) + " s (one revolution with dt and dt/2 differs by " +
-                         fmt(err) + " > tolerance " + fmt(tolerance) + "): " + std::to_string(old_spr) +
-                         " -> " + std::to_string(spr) + " steps/rev");
-    line.restart();
+    if (line.on_section(at, ts, k, rec, ws, r)) {
+      check_start = at;
+      check_start.t = ts;
+      have_check = true;
+    }
   };
   State at_section = s;
   auto process_sections = [&](bool have_previous) {
