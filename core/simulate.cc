@@ -207,8 +207,8 @@ class Recorder {
       x.max_x = std::max(x.max_x, px);
       x.min_y = std::min(x.min_y, py);
       x.max_y = std::max(x.max_y, py);
-      x.max_radius = std::max(x.max_radius, std::hypot(px - m_.rest_position[e][0],
-                                                       py - m_.rest_position[e][1]));
+      const double rx = px - m_.rest_position[e][0], ry = py - m_.rest_position[e][1];
+      x.max_radius = std::max(x.max_radius, rx * rx + ry * ry);  // squared until finish()
     }
   }
 
@@ -242,6 +242,7 @@ class Recorder {
     }
     for (ElementExtremes& x : r_.extremes) {
       if (!std::isfinite(x.min_x)) x.min_x = x.max_x = x.min_y = x.max_y = 0.0;
+      x.max_radius = std::sqrt(x.max_radius);
     }
   }
 

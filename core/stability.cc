@@ -6,7 +6,6 @@
 #include <complex>
 #include <numbers>
 
-#include <Eigen/Eigenvalues>
 
 #include "core/forces/hertz_contact.h"
 #include "core/forces/oil_film.h"
@@ -23,33 +22,31 @@ constexpr double kFiniteDifference = 1e-6;
 // Bisection iterations for the run-time bounds (2^-50 of the interval).
 constexpr int kBisections = 50;
 
-// A spectral radius this close to 1 is still stable (undamped leapfrog sits on the circle).
-constexpr double kRadiusSlack = 1e-9;
+// Tolerance of the stability tests below (undamped leapfrog sits on the unit circle).
+constexpr double kStabilitySlack = 1e-12;
 
-// Spectral radius of one step of `kind` on x'' + c x' + w2 x = 0 (per unit mass).
-double spectral_radius(double w2, double c, double dt, IntegratorKind kind) {
+// Is one step of `kind` with step dt stable on x'' + c x' + w2 x = 0 (per unit mass)? Closed
+// forms (Jury's conditions on the characteristic polynomial) for the leapfrog family, |R(z)|
+// on the two eigenvalues for Runge-Kutta methods. With p = dt^2 w2, g = dt c:
+//   central differences  x_{n+1} - 2 x_n + x_{n-1} = -p x_n - g (x_n - x_{n-1}):
+//     l^2 + (p + g - 2) l + (1 - g):  g <= 2 and p + 2 g <= 4
+//   leapfrog, forces at u_n = 3/2 v_{n-1/2} - 1/2 v_{n-3/2}:
+//     l^3 + (p + 3g/2 - 2) l^2 + (1 - 2g) l + g/2:  p + 4 g <= 4, g < 2 and
+//     1 - a0^2 >= |a0 a2 - a1|  (a2, a1, a0 the coefficients)
+bool stable_step(double w2, double c, double dt, IntegratorKind kind) {
+  const double p = dt * dt * w2, g = dt * c;
   switch (kind) {
-    case IntegratorKind::central_difference: {
-      // (x_n, v_{n-1/2}) -> v' = (1 - dt c) v - dt w2 x,  x' = x + dt v'.
-      Eigen::Matrix2d a;
-      a << 1.0 - dt * dt * w2, dt * (1.0 - dt * c), -dt * w2, 1.0 - dt * c;
-      return a.eigenvalues().cwiseAbs().maxCoeff();
-    }
+    case IntegratorKind::central_difference:
+      return g <= 2.0 + kStabilitySlack && p + 2.0 * g <= 4.0 + kStabilitySlack;
     case IntegratorKind::automatic:
     case IntegratorKind::leapfrog: {
-      // (x_n, v_{n-1/2}, v_{n-3/2}), forces at u_n = 3/2 v_{n-1/2} - 1/2 v_{n-3/2}.
-      Eigen::Matrix3d a;
-      const double g = dt * c;
-      a << 1.0 - dt * dt * w2, dt * (1.0 - 1.5 * g), 0.5 * dt * g,  //
-          -dt * w2, 1.0 - 1.5 * g, 0.5 * g,                          //
-          0.0, 1.0, 0.0;
-      return a.eigenvalues().cwiseAbs().maxCoeff();
+      const double a2 = p + 1.5 * g - 2.0, a1 = 1.0 - 2.0 * g, a0 = 0.5 * g;
+      return p + 4.0 * g <= 4.0 + kStabilitySlack && a0 < 1.0 &&
+             1.0 - a0 * a0 + kStabilitySlack >= std::fabs(a0 * a2 - a1);
     }
     case IntegratorKind::rk4:
     case IntegratorKind::dopri5: {
-      // |R(dt lambda)| for the eigenvalues lambda of the oscillator.
       const std::complex<double> disc = std::sqrt(std::complex<double>(c * c - 4.0 * w2, 0.0));
-      double worst = 0.0;
       for (double sign : {1.0, -1.0}) {
         const std::complex<double> z = dt * 0.5 * (-c + sign * disc);
         std::complex<double> r = 1.0 + z * (1.0 + z * (0.5 + z * (1.0 / 6.0 + z / 24.0)));
@@ -57,12 +54,12 @@ double spectral_radius(double w2, double c, double dt, IntegratorKind kind) {
           const std::complex<double> z5 = z * z * z * z * z;
           r += z5 / 120.0 + z5 * z / 600.0;
         }
-        worst = std::max(worst, std::abs(r));
+        if (std::abs(r) > 1.0 + kStabilitySlack) return false;
       }
-      return worst;
+      return true;
     }
   }
-  return kInf;
+  return false;
 }
 
 struct DofLoads {
@@ -205,16 +202,15 @@ double pair_critical(const Model& m, const DofLoads& l, int a, int b, double k, 
 double critical_step(double k, double c, double m, IntegratorKind kind) {
   if (k <= 0.0 && c <= 0.0) return kInf;
   const double scale = std::min(k > 0.0 ? 2.0 / std::sqrt(k / m) : kInf, c > 0.0 ? 2.0 * m / c : kInf);
-  if (kind == IntegratorKind::central_difference && k > 0.0 && c == 0.0) return scale;
   // Bracket the first unstable step on a geometric ladder, then bisect.
   double lo = 0.0, hi = scale / 64.0;
-  while (hi < 64.0 * scale && spectral_radius(k / m, c / m, hi, kind) <= 1.0 + kRadiusSlack) {
+  while (hi < 64.0 * scale && stable_step(k / m, c / m, hi, kind)) {
     lo = hi;
     hi *= 1.25;
   }
   for (int it = 0; it < kBisections; ++it) {
     const double mid = 0.5 * (lo + hi);
-    (spectral_radius(k / m, c / m, mid, kind) <= 1.0 + kRadiusSlack ? lo : hi) = mid;
+    (stable_step(k / m, c / m, mid, kind) ? lo : hi) = mid;
   }
   return lo;
 }

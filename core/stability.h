@@ -7,12 +7,13 @@
 // the method itself (critical_step): the largest dt with spectral radius <= 1 of the method's
 // one-step map on that oscillator. The methods differ most where damping dominates:
 //   central differences (damping at v_{n-1/2})     pure damper: dt < 2 m/c
-//   leapfrog, predicted velocity 3/2 v_{n-1/2} - 1/2 v_{n-3/2}:  dt < (sqrt(5) - 1) m/c
+//   leapfrog, predicted velocity 3/2 v_{n-1/2} - 1/2 v_{n-3/2}:  dt < m/c
 //   RK4 |1 + z + z^2/2 + z^3/6 + z^4/24| <= 1:    dt < 2.785 m/c;  undamped dt < 2.828/omega
 //   DOPRI5 (R = sum_{k<=5} z^k/k! + z^6/600):     dt < 3.307 m/c;  undamped dt < 3.4/omega
 // with undamped central differences / leapfrog at dt < 2/omega (physics.md §4.8). The
 // oil film of the rigid Adiletta rig is damping-dominated: the predicted-velocity leapfrog has
-// 62 % of the central-difference limit there. The step is safety * min_i dt_i. Nonlinear
+// half the central-difference limit there (the old estimate used the central-difference
+// formula for the leapfrog too: at safety 0.5 it ran at its limit). The step is safety * min_i dt_i. Nonlinear
 // interactions enter at a design state:
 //   oil film   linearised (finite differences of the film force) at eps_design, worst of
 //              several directions; eps_design is the static eccentricity under an equal share
