@@ -44,6 +44,7 @@ constexpr double kRefineMargin = 0.02;
 // of the length scale (1e-3 of a clearance: the Poincare points are no longer trustworthy).
 constexpr double kUnderResolved = 1e-3;
 constexpr const char* kUnderResolvedWarning = "under-resolved:";
+constexpr double kResolutionRevolutions = 4.0;
 // Adaptive runs: orbit samples per revolution when the request gives none (the decimation
 // divides it), largest and first step and the step below which the run is called diverged,
 // each as a fraction of a revolution (of the duration when the drive speed is zero).
@@ -780,8 +781,12 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
   if (r.status == RunStatus::completed && have_check && !verified) {
     const double length = error_length_scale(m);
     const double w_ref = reference_omega(m, omega, cfg.duration);
-    const double span = revolving ? period : std::min(t_stop_fixed, kTwoPi / w_ref);
-    const int steps = static_cast<int>(std::min(kMaxStepsPerRevolution, std::ceil(span / dt_nominal)));
+    // Several revolutions: the error of a contracting map's fixed point is the one-revolution
+    // error / (1 - mu), up to ~20 times larger next to a flip (Period-2 at 4600 rpm).
+    const double span = revolving ? kResolutionRevolutions * period
+                                  : std::min(t_stop_fixed, kTwoPi / w_ref);
+    const int steps = static_cast<int>(std::min(kResolutionRevolutions * kMaxStepsPerRevolution,
+                                                std::round(span / dt_nominal)));
     const double err = step_halving_error(m, kind, ws.drive, dt_nominal, std::max(1, steps),
                                           check_start, length);
     if (!(err <= kUnderResolved)) {
@@ -791,7 +796,8 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
                              : 0.25 * dt_nominal;
       r.warnings.push_back(
           std::string(kUnderResolvedWarning) +
-          (std::isfinite(err) ? " one revolution with dt and dt/2 differs by " + fmt(err) +
+          (std::isfinite(err) ? " " + std::to_string(static_cast<int>(kResolutionRevolutions)) +
+                                    " revolutions with dt and dt/2 differ by " + fmt(err) +
                                     " (positions, units of the length scale " + fmt(length) + " m)"
                               : std::string(" the step is unstable (dt or dt/2 diverges)")) +
           "; a step of " + fmt(suggested) + " s would resolve it");

@@ -13,9 +13,9 @@
 //
 // A diverged run (non-finite state, penetration beyond its bound) stops and reports the time,
 // revolution, element and a suggested step; nothing non-finite is ever stored. A completed
-// fixed-step run checks its step once: one revolution from the start of the recorded window
-// with dt and with dt/2; a difference beyond 1e-3 of the length scale adds a warning that
-// starts with "under-resolved:" and suggests a step.
+// fixed-step run checks its step once: four revolutions from the start of the recorded window
+// with dt and with dt/2; a position difference beyond 1e-3 of the length scale adds a warning
+// that starts with "under-resolved:" and suggests a step.
 //
 // Adaptive runs (dopri5, core/integrators/dopri5.h) take steps of their own: the sections and
 // the orbit series (orbit_samples_per_revolution, default 64 / orbit_decimation, uniform in
