@@ -33,9 +33,11 @@ constexpr double kMaxStepsPerRevolution = 1e7;
 // until one revolution with dt and dt/2 agrees within the tolerance (growth per iteration from
 // the error and the method's order, with a margin, at least kPilotMinGrowth).
 constexpr double kPilotMinSteps = 16;
-constexpr int kPilotIterations = 8;
+constexpr int kPilotIterations = 12;
 constexpr double kPilotMargin = 1.1;
 constexpr double kPilotMinGrowth = 1.25;
+constexpr int kNumEarlyChecks = 2;
+constexpr std::int64_t kEarlyChecks[kNumEarlyChecks] = {2, 20};
 // A refinement makes the step at least this much smaller, for what was seen plus a margin
 // (eccentricity; a penetration is doubled).
 constexpr double kMinRefinement = 0.7;
@@ -343,6 +345,7 @@ class Timeline {
   }
   // The last discarded section (the first section when nothing is discarded).
   std::int64_t last_transient_section() const { return std::max(first_k_, discard_k_ - 1); }
+  std::int64_t first_section() const { return first_k_; }
   double progress() const {
     const std::int64_t end_k = (record_k_ >= 0 ? record_k_ : discard_k_) + keep_;
     return std::min(1.0, static_cast<double>(next_k - first_k_) /
@@ -603,21 +606,31 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
     seg_step0 = s.step;
     seg_dt = dt;
   };
-  // automatic: the pilot saw the start; the attractor is checked again one revolution before
-  // the transient ends (before the monitor or the window sees a section): a transient can grow
-  // into a motion the start step does not resolve (oil whip). The step is refined until the
-  // check passes, at consecutive sections.
+  // automatic: the pilot saw the start; the motion is checked again 2 and 20 revolutions into
+  // the transient (a cold start's first revolutions are quiet, and a transient run at a step
+  // that does not resolve it can settle on another attractor) and one revolution before the
+  // transient ends (before the monitor or the window sees a section: oil whip grows late). The
+  // step is refined until a check passes, at consecutive sections.
   const bool verify = auto_dt && revolving && cfg.integrator == IntegratorKind::automatic;
   const double tolerance = cfg.tolerance > 0.0 ? cfg.tolerance : 1e-6;
   int verifications = 0;
   bool verified = !verify;
-  std::int64_t verify_k = line.last_transient_section();
+  const std::int64_t final_check = line.last_transient_section();
+  int checkpoint = 0;  // kEarlyChecks[checkpoint] revolutions into the run, then final_check
+  std::int64_t verify_k = std::min(final_check, line.first_section() + kEarlyChecks[0]);
   auto section = [&](const State& at, double ts, std::int64_t k) {
     if (!verified && k >= verify_k) {
       const double err =
           step_halving_error(m, kind, ws.drive, dt_nominal, spr, at, error_length_scale(m)) / spr;
       if (err <= tolerance || verifications >= kPilotIterations) {
-        verified = true;
+        if (k >= final_check || verifications >= kPilotIterations) {
+          verified = true;
+        } else {
+          ++checkpoint;
+          verify_k = checkpoint < kNumEarlyChecks
+                         ? std::min(final_check, line.first_section() + kEarlyChecks[checkpoint])
+                         : final_check;
+        }
       } else {
         ++verifications;
         verify_k = k + 1;
