@@ -36,6 +36,11 @@ target_include_directories(rotordem_server SYSTEM PRIVATE ${Boost_INCLUDE_DIRS}
 # Asio without the deprecated interfaces; Beast's file I/O through POSIX calls.
 target_compile_definitions(rotordem_server PRIVATE BOOST_ASIO_NO_DEPRECATED
   BOOST_BEAST_USE_STD_STRING_VIEW)
+# The tsan preset: Boost's spinlocks use std::atomic_thread_fence, which GCC's -Wtsan flags
+# (and -Werror would make fatal) although it is Boost's, not ours.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12)
+  target_compile_options(rotordem_server PRIVATE -Wno-tsan)
+endif()
 target_link_libraries(rotordem_server
   PUBLIC rotordem_api rotordem_core
   PRIVATE Boost::headers SQLite::SQLite3 Threads::Threads rotordem_warnings)

@@ -6,13 +6,12 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string_view>
 #include <system_error>
 #include <thread>
 #include <type_traits>
-
-#include <nlohmann/json.hpp>
 
 namespace rotordem::server {
 
@@ -73,7 +72,10 @@ std::string parse_number(const std::string& text, double lo, double hi, bool exc
 template <class Get>
 Option integer_option(std::string_view flag, std::string_view help, Get get, long long lo,
                       long long hi) {
-  return {flag, "N", help, Kind::number,
+  return {flag,
+          "N",
+          help,
+          Kind::number,
           [=](ServerConfig& c, const std::string& text) {
             long long value = 0;
             std::string error = parse_integer(text, lo, hi, value);
@@ -87,7 +89,10 @@ Option integer_option(std::string_view flag, std::string_view help, Get get, lon
 template <class Get>
 Option number_option(std::string_view flag, std::string_view metavar, std::string_view help,
                      Get get, double lo, double hi, bool exclusive_lo) {
-  return {flag, metavar, help, Kind::number,
+  return {flag,
+          metavar,
+          help,
+          Kind::number,
           [=](ServerConfig& c, const std::string& text) {
             double value = 0.0;
             std::string error = parse_number(text, lo, hi, exclusive_lo, value);
@@ -98,8 +103,8 @@ Option number_option(std::string_view flag, std::string_view metavar, std::strin
 }
 
 std::string set_listen(ServerConfig& c, const std::string& text) {
-  const std::string expected = "must be HOST:PORT (e.g. 127.0.0.1:8080, [::1]:8080), got \"" +
-                               text + "\"";
+  const std::string expected =
+      "must be HOST:PORT (e.g. 127.0.0.1:8080, [::1]:8080), got \"" + text + "\"";
   const auto colon = text.rfind(':');
   if (colon == std::string::npos || colon == 0) return expected;
   std::string host = text.substr(0, colon);
@@ -115,7 +120,7 @@ std::string set_listen(ServerConfig& c, const std::string& text) {
   return {};
 }
 
-constexpr double kDay = 86400.0;           // [s] upper bound of every timeout
+constexpr double kDay = 86400.0;  // [s] upper bound of every timeout
 constexpr long long kMaxThreads = 1024;
 constexpr long long kGiB = 1ll << 30;
 
@@ -130,76 +135,80 @@ const std::vector<Option>& options() {
          return (v6 ? "[" + c.listen_host + "]" : c.listen_host) + ":" +
                 std::to_string(c.listen_port);
        }},
-      {"data", "DIR", "Data directory: the SQLite job store and the jobs' result files",
-       Kind::text,
+      {"data", "DIR", "Data directory: the SQLite job store and the jobs' result files", Kind::text,
        [](ServerConfig& c, const std::string& text) {
          if (text.empty()) return std::string("must not be empty");
          c.data_dir = text;
          return std::string();
        },
        [](ServerConfig& c) { return c.data_dir.string(); }},
-      integer_option("workers", "Worker threads running jobs; 0 = one per core",
-                     [](ServerConfig& c) -> int& { return c.workers; }, 0, kMaxThreads),
-      integer_option("threads-per-job",
-                     "Threads inside one job's sweep; 0 = one per core (the pool already "
-                     "spreads jobs over the cores)",
-                     [](ServerConfig& c) -> int& { return c.threads_per_job; }, 0, kMaxThreads),
-      integer_option("io-threads", "Threads doing socket I/O (they never simulate)",
-                     [](ServerConfig& c) -> int& { return c.io_threads; }, 1, 64),
-      integer_option("handler-threads",
-                     "Threads handling requests (validation, job store, HDF5 slice reads)",
-                     [](ServerConfig& c) -> int& { return c.handler_threads; }, 1, 256),
-      integer_option("queue-size", "Queued jobs accepted; beyond that POST /v1/jobs is 503",
-                     [](ServerConfig& c) -> int& { return c.queue_size; }, 1, 1000000),
-      integer_option("max-body-bytes", "Largest request body (bigger: 413)",
-                     [](ServerConfig& c) -> std::uint64_t& { return c.max_body_bytes; }, 1024,
-                     4 * kGiB),
-      integer_option("max-header-bytes", "Largest request header (bigger: 431)",
-                     [](ServerConfig& c) -> std::uint32_t& { return c.max_header_bytes; }, 1024,
-                     1 << 20),
-      number_option("header-timeout", "SECONDS",
-                    "Time to receive a request's header once its first byte arrived",
-                    [](ServerConfig& c) -> double& { return c.header_timeout_s; }, 0.0, kDay,
-                    true),
-      number_option("body-timeout", "SECONDS", "Time to receive a request's body",
-                    [](ServerConfig& c) -> double& { return c.body_timeout_s; }, 0.0, kDay,
-                    true),
-      number_option("idle-timeout", "SECONDS",
-                    "Keep-alive: an idle connection is closed after this time",
-                    [](ServerConfig& c) -> double& { return c.idle_timeout_s; }, 0.0, kDay,
-                    true),
-      number_option("write-timeout", "SECONDS",
-                    "A client that accepts no byte of a response for this time is dropped",
-                    [](ServerConfig& c) -> double& { return c.write_timeout_s; }, 0.0, kDay,
-                    true),
-      number_option("drain-grace", "SECONDS",
-                    "SIGTERM/SIGINT: running jobs may finish within this time, then they are "
-                    "stopped and queued again for the next start",
-                    [](ServerConfig& c) -> double& { return c.drain_grace_s; }, 0.0, kDay,
-                    false),
-      integer_option("retry-after", "Retry-After (seconds) of a 503",
-                     [](ServerConfig& c) -> int& { return c.retry_after_s; }, 1, 86400),
-      integer_option("max-points", "Samples per response of a series slice (a hard cap)",
-                     [](ServerConfig& c) -> int& { return c.max_points_per_response; }, 1,
-                     100000000),
-      integer_option("max-attempts",
-                     "Runs of a job interrupted by a crash or kill before it is failed",
-                     [](ServerConfig& c) -> int& { return c.max_attempts; }, 1, 1000),
-      integer_option("max-speeds", "Job limit: speeds of one job",
-                     [](ServerConfig& c) -> int& { return c.limits.max_speeds; }, 1, 10000000),
-      number_option("max-revolutions", "N", "Job limit: revolutions over all speeds",
-                    [](ServerConfig& c) -> double& { return c.limits.max_revolutions; }, 0.0,
-                    1e300, true),
-      number_option("max-steps", "N", "Job limit: integration steps over all speeds",
-                    [](ServerConfig& c) -> double& { return c.limits.max_steps; }, 0.0, 1e300,
-                    true),
-      number_option("max-output-points", "N", "Job limit: stored samples over all speeds",
-                    [](ServerConfig& c) -> double& { return c.limits.max_output_points; }, 0.0,
-                    1e300, true),
-      number_option("max-estimated-seconds", "SECONDS",
-                    "Job limit: estimated run time; 0 = no limit",
-                    [](ServerConfig& c) -> double& { return c.limits.max_estimated_seconds; },
-                    0.0, 1e300, false),
+      integer_option(
+          "workers", "Worker threads running jobs; 0 = one per core",
+          [](ServerConfig& c) -> int& { return c.workers; }, 0, kMaxThreads),
+      integer_option(
+          "threads-per-job",
+          "Threads inside one job's sweep; 0 = one per core (the pool already "
+          "spreads jobs over the cores)",
+          [](ServerConfig& c) -> int& { return c.threads_per_job; }, 0, kMaxThreads),
+      integer_option(
+          "io-threads", "Threads doing socket I/O (they never simulate)",
+          [](ServerConfig& c) -> int& { return c.io_threads; }, 1, 64),
+      integer_option(
+          "handler-threads", "Threads handling requests (validation, job store, HDF5 slice reads)",
+          [](ServerConfig& c) -> int& { return c.handler_threads; }, 1, 256),
+      integer_option(
+          "queue-size", "Queued jobs accepted; beyond that POST /v1/jobs is 503",
+          [](ServerConfig& c) -> int& { return c.queue_size; }, 1, 1000000),
+      integer_option(
+          "max-body-bytes", "Largest request body (bigger: 413)",
+          [](ServerConfig& c) -> std::uint64_t& { return c.max_body_bytes; }, 1024, 4 * kGiB),
+      integer_option(
+          "max-header-bytes", "Largest request header (bigger: 431)",
+          [](ServerConfig& c) -> std::uint32_t& { return c.max_header_bytes; }, 1024, 1 << 20),
+      number_option(
+          "header-timeout", "SECONDS",
+          "Time to receive a request's header once its first byte arrived",
+          [](ServerConfig& c) -> double& { return c.header_timeout_s; }, 0.0, kDay, true),
+      number_option(
+          "body-timeout", "SECONDS", "Time to receive a request's body",
+          [](ServerConfig& c) -> double& { return c.body_timeout_s; }, 0.0, kDay, true),
+      number_option(
+          "idle-timeout", "SECONDS", "Keep-alive: an idle connection is closed after this time",
+          [](ServerConfig& c) -> double& { return c.idle_timeout_s; }, 0.0, kDay, true),
+      number_option(
+          "write-timeout", "SECONDS",
+          "A client that accepts no byte of a response for this time is dropped",
+          [](ServerConfig& c) -> double& { return c.write_timeout_s; }, 0.0, kDay, true),
+      number_option(
+          "drain-grace", "SECONDS",
+          "SIGTERM/SIGINT: running jobs may finish within this time, then they are "
+          "stopped and queued again for the next start",
+          [](ServerConfig& c) -> double& { return c.drain_grace_s; }, 0.0, kDay, false),
+      integer_option(
+          "retry-after", "Retry-After (seconds) of a 503",
+          [](ServerConfig& c) -> int& { return c.retry_after_s; }, 1, 86400),
+      integer_option(
+          "max-points", "Samples per response of a series slice (a hard cap)",
+          [](ServerConfig& c) -> int& { return c.max_points_per_response; }, 1, 100000000),
+      integer_option(
+          "max-attempts", "Runs of a job interrupted by a crash or kill before it is failed",
+          [](ServerConfig& c) -> int& { return c.max_attempts; }, 1, 1000),
+      integer_option(
+          "max-speeds", "Job limit: speeds of one job",
+          [](ServerConfig& c) -> int& { return c.limits.max_speeds; }, 1, 10000000),
+      number_option(
+          "max-revolutions", "N", "Job limit: revolutions over all speeds",
+          [](ServerConfig& c) -> double& { return c.limits.max_revolutions; }, 0.0, 1e300, true),
+      number_option(
+          "max-steps", "N", "Job limit: integration steps over all speeds",
+          [](ServerConfig& c) -> double& { return c.limits.max_steps; }, 0.0, 1e300, true),
+      number_option(
+          "max-output-points", "N", "Job limit: stored samples over all speeds",
+          [](ServerConfig& c) -> double& { return c.limits.max_output_points; }, 0.0, 1e300, true),
+      number_option(
+          "max-estimated-seconds", "SECONDS", "Job limit: estimated run time; 0 = no limit",
+          [](ServerConfig& c) -> double& { return c.limits.max_estimated_seconds; }, 0.0, 1e300,
+          false),
   };
   return table;
 }
@@ -226,8 +235,7 @@ void apply_config_file(const std::string& file, ServerConfig& config,
   try {
     doc = json::parse(text.str());
   } catch (const json::parse_error& e) {
-    errors.push_back(where + ": invalid JSON at byte " + std::to_string(e.byte) + ": " +
-                     e.what());
+    errors.push_back(where + ": invalid JSON at byte " + std::to_string(e.byte) + ": " + e.what());
     return;
   }
   if (!doc.is_object()) {

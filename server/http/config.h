@@ -15,22 +15,22 @@
 namespace rotordem::server {
 
 struct JobLimitsConfig {
-  int max_speeds = 5000;                 // speeds of one job (also load_job's JobLimits)
-  double max_revolutions = 2.0e6;        // upper bound over all speeds (estimate_cost)
-  double max_steps = 2.0e10;             // upper bound over all speeds
-  double max_output_points = 2.0e8;      // stored samples over all speeds (~1.6 GB of doubles)
-  double max_estimated_seconds = 0.0;    // [s] estimated run time; 0 = no limit
+  int max_speeds = 5000;               // speeds of one job (also load_job's JobLimits)
+  double max_revolutions = 2.0e6;      // upper bound over all speeds (estimate_cost)
+  double max_steps = 2.0e10;           // upper bound over all speeds
+  double max_output_points = 2.0e8;    // stored samples over all speeds (~1.6 GB of doubles)
+  double max_estimated_seconds = 0.0;  // [s] estimated run time; 0 = no limit
 };
 
 struct ServerConfig {
   std::string listen_host = "127.0.0.1";
-  std::uint16_t listen_port = 8080;      // 0 = an ephemeral port (printed on stdout)
+  std::uint16_t listen_port = 8080;  // 0 = an ephemeral port (printed on stdout)
   std::filesystem::path data_dir = "rotordem-data";
-  int workers = 0;                       // 0 = one per core
-  int threads_per_job = 1;               // run_sweep threads inside one job
-  int io_threads = 1;                    // socket I/O only
-  int handler_threads = 2;               // request handling (validation, SQLite, HDF5 reads)
-  int queue_size = 64;                   // queued jobs accepted before 503
+  int workers = 0;          // 0 = one per core
+  int threads_per_job = 1;  // run_sweep threads inside one job
+  int io_threads = 1;       // socket I/O only
+  int handler_threads = 2;  // request handling (validation, SQLite, HDF5 reads)
+  int queue_size = 64;      // queued jobs accepted before 503
   std::uint64_t max_body_bytes = 8u << 20;
   std::uint32_t max_header_bytes = 16u << 10;
   double header_timeout_s = 10.0;        // [s] to read a request's header once it began

@@ -3,15 +3,14 @@
 // The container's HEALTHCHECK runs this instead of curl: the runtime image then needs no HTTP
 // client and its libraries, and the check cannot hang (one deadline over connect, write and
 // read).
+#include <boost/asio/connect.hpp>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/tcp.hpp>
 #include <chrono>
 #include <cstring>
 #include <iostream>
 #include <string>
 #include <vector>
-
-#include <boost/asio/connect.hpp>
-#include <boost/asio/io_context.hpp>
-#include <boost/asio/ip/tcp.hpp>
 
 #include "server/http/config.h"
 #include "server/http/http_types.h"

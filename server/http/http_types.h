@@ -3,14 +3,13 @@
 // ranges).
 #pragma once
 
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/optional.hpp>
 #include <cstdint>
 #include <string>
 #include <utility>
 #include <variant>
-
-#include <boost/beast/core.hpp>
-#include <boost/beast/http.hpp>
-#include <boost/optional.hpp>
 
 namespace rotordem::server {
 

@@ -22,8 +22,8 @@ class JobQueue {
   void push_recovered(std::string id);  // ignores the capacity
   // Blocks until an id is available or the queue is closed (then nullopt).
   std::optional<std::string> pop();
-  bool remove(const std::string& id);   // a queued job cancelled before it ran
-  void close();                         // wakes every pop(); no more pushes
+  bool remove(const std::string& id);  // a queued job cancelled before it ran
+  void close();                        // wakes every pop(); no more pushes
 
   std::size_t size() const;
   std::size_t capacity() const { return capacity_; }

@@ -26,9 +26,7 @@ class ErrorPosition : public json::json_sax_t {
   bool boolean(bool /*value*/) override { return true; }
   bool number_integer(number_integer_t /*value*/) override { return true; }
   bool number_unsigned(number_unsigned_t /*value*/) override { return true; }
-  bool number_float(number_float_t /*value*/, const string_t& /*text*/) override {
-    return true;
-  }
+  bool number_float(number_float_t /*value*/, const string_t& /*text*/) override { return true; }
   bool string(string_t& /*value*/) override { return true; }
   bool binary(binary_t& /*value*/) override { return true; }
   bool start_object(std::size_t /*size*/) override { return true; }
@@ -83,15 +81,14 @@ json exceeded_limits(const core::JobCost& cost, const JobLimitsConfig& limits) {
       errors.push_back({{"limit", limit},
                         {"value", value},
                         {"maximum", maximum},
-                        {"message", format_number(value) + " " + what + ", more than the " +
-                                        limit + " of " + format_number(maximum)}});
+                        {"message", format_number(value) + " " + what + ", more than the " + limit +
+                                        " of " + format_number(maximum)}});
     }
   };
   check("max_speeds", "speeds", cost.speeds, limits.max_speeds);
   check("max_revolutions", "revolutions", cost.revolutions, limits.max_revolutions);
   check("max_steps", "integration steps", cost.steps, limits.max_steps);
-  check("max_output_points", "stored output points", cost.output_points,
-        limits.max_output_points);
+  check("max_output_points", "stored output points", cost.output_points, limits.max_output_points);
   check("max_estimated_seconds", "seconds (estimated)", cost.estimated_seconds,
         limits.max_estimated_seconds);
   return errors;
@@ -162,8 +159,8 @@ fs::path JobService::job_dir(const std::string& id) const { return job_directory
 SubmitResult JobService::submit(std::string_view body, const std::string& idempotency_key) {
   SubmitResult out;
   if (!idempotency_key.empty() && !valid_idempotency_key(idempotency_key)) {
-    Problem p = make_problem("bad-request",
-                             "Idempotency-Key must be 1 to 255 visible ASCII characters");
+    Problem p =
+        make_problem("bad-request", "Idempotency-Key must be 1 to 255 visible ASCII characters");
     p.extensions["errors"] = json::array(
         {{{"header", "Idempotency-Key"}, {"message", "1 to 255 visible ASCII characters"}}});
     out.problem = std::move(p);
@@ -228,10 +225,9 @@ SubmitResult JobService::submit(std::string_view body, const std::string& idempo
     return out;
   }
   if (queue_.full()) {
-    Problem p = make_problem("queue-full", "the job queue is full (" +
-                                               std::to_string(queue_.capacity()) +
-                                               " jobs waiting); retry after " + retry_after +
-                                               " s");
+    Problem p =
+        make_problem("queue-full", "the job queue is full (" + std::to_string(queue_.capacity()) +
+                                       " jobs waiting); retry after " + retry_after + " s");
     p.headers.emplace_back("Retry-After", retry_after);
     out.problem = std::move(p);
     return out;
@@ -243,8 +239,8 @@ SubmitResult JobService::submit(std::string_view body, const std::string& idempo
   record.document = std::string(body);
   record.idempotency_key = idempotency_key;
   record.submitted_ms = now_ms();
-  record.cost_json = cost_json(cost).dump();
-  record.warnings_json = issues_json(loaded.warnings).dump();
+  record.cost_json = json_text(cost_json(cost));
+  record.warnings_json = json_text(issues_json(loaded.warnings));
   record.speeds_total = static_cast<int>(job.sweep.speeds_rpm.size());
   record.seq = store_.insert(record);
   record.updated_ms = record.submitted_ms;
@@ -261,8 +257,8 @@ CancelResult JobService::cancel(const std::string& id) {
   if (out.outcome == CancelOutcome::cancelled) queue_.remove(id);
   if (out.outcome == CancelOutcome::cancelling) pool_.cancel_running(id);
   if (out.outcome == CancelOutcome::cancelled || out.outcome == CancelOutcome::cancelling) {
-    log_line("job " + id + " " + (out.outcome == CancelOutcome::cancelled ? "cancelled"
-                                                                           : "cancelling"));
+    log_line("job " + id + " " +
+             (out.outcome == CancelOutcome::cancelled ? "cancelled" : "cancelling"));
   }
   if (out.outcome != CancelOutcome::not_found) out.job = store_.get(id);
   return out;
@@ -323,21 +319,20 @@ json JobService::resource(const JobRecord& job) const {
     links["result"] = self + "/result";
     links["hdf5"] = self + "/result.h5";
   }
-  return {{"id", job.id},
-          {"name", job.name},
-          {"state", std::string(to_string(job.state))},
-          {"progress", std::move(progress)},
-          {"timings", std::move(timings)},
-          {"cost", cost},
-          {"attempts", job.attempts},
-          {"steps", job.steps},
-          {"result_bytes", job.state == JobState::succeeded ? json(job.result_bytes)
-                                                            : json(nullptr)},
-          {"error", std::move(error)},
-          {"warnings", parse_stored(job.warnings_json, json::array())},
-          {"idempotency_key",
-           job.idempotency_key.empty() ? json(nullptr) : json(job.idempotency_key)},
-          {"links", std::move(links)}};
+  return {
+      {"id", job.id},
+      {"name", job.name},
+      {"state", std::string(to_string(job.state))},
+      {"progress", std::move(progress)},
+      {"timings", std::move(timings)},
+      {"cost", cost},
+      {"attempts", job.attempts},
+      {"steps", job.steps},
+      {"result_bytes", job.state == JobState::succeeded ? json(job.result_bytes) : json(nullptr)},
+      {"error", std::move(error)},
+      {"warnings", parse_stored(job.warnings_json, json::array())},
+      {"idempotency_key", job.idempotency_key.empty() ? json(nullptr) : json(job.idempotency_key)},
+      {"links", std::move(links)}};
 }
 
 void JobService::set_draining() {

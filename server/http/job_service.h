@@ -11,13 +11,12 @@
 #include <atomic>
 #include <filesystem>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "server/http/config.h"
 #include "server/http/job_queue.h"
@@ -54,8 +53,8 @@ class JobService {
 
   SubmitResult submit(std::string_view body, const std::string& idempotency_key);
   std::optional<JobRecord> get(const std::string& id) { return store_.get(id); }
-  JobPage list(const std::vector<JobState>& states, int limit,
-               std::optional<std::int64_t> cursor, std::int64_t offset) {
+  JobPage list(const std::vector<JobState>& states, int limit, std::optional<std::int64_t> cursor,
+               std::int64_t offset) {
     return store_.list(states, limit, cursor, offset);
   }
   CancelResult cancel(const std::string& id);

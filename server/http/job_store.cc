@@ -73,8 +73,7 @@ std::optional<JobState> parse_job_state(std::string_view text) {
 }
 
 bool is_finished(JobState state) {
-  return state == JobState::succeeded || state == JobState::failed ||
-         state == JobState::cancelled;
+  return state == JobState::succeeded || state == JobState::failed || state == JobState::cancelled;
 }
 
 const std::vector<JobState>& all_job_states() {
@@ -106,8 +105,8 @@ class JobStore::Statement {
   Statement& operator=(const Statement&) = delete;
 
   Statement& bind(int i, std::string_view text) {
-    check(sqlite3_bind_text(stmt_, i, text.data(), static_cast<int>(text.size()),
-                            SQLITE_TRANSIENT));
+    check(
+        sqlite3_bind_text(stmt_, i, text.data(), static_cast<int>(text.size()), SQLITE_TRANSIENT));
     return *this;
   }
   Statement& bind(int i, std::int64_t value) {
@@ -190,10 +189,9 @@ class JobStore::Statement {
 };
 
 JobStore::JobStore(const std::filesystem::path& file) {
-  const int rc = sqlite3_open_v2(file.c_str(), &db_,
-                                 SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE |
-                                     SQLITE_OPEN_NOMUTEX,
-                                 nullptr);
+  const int rc =
+      sqlite3_open_v2(file.c_str(), &db_,
+                      SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);
   if (rc != SQLITE_OK) {
     const std::string message = db_ != nullptr ? sqlite3_errmsg(db_) : sqlite3_errstr(rc);
     sqlite3_close(db_);

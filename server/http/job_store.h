@@ -40,27 +40,27 @@ std::int64_t now_ms();  // Unix time [ms]
 
 struct JobRecord {
   std::string id;
-  std::int64_t seq = 0;                 // submission order (never reused)
+  std::int64_t seq = 0;  // submission order (never reused)
   std::string name;
   JobState state = JobState::queued;
-  std::string document;                 // the job document as submitted, verbatim
-  std::string idempotency_key;          // "" = none
+  std::string document;         // the job document as submitted, verbatim
+  std::string idempotency_key;  // "" = none
   std::int64_t submitted_ms = 0;
-  std::int64_t started_ms = 0;          // 0 = not started (of the latest attempt)
-  std::int64_t finished_ms = 0;         // 0 = not finished
+  std::int64_t started_ms = 0;   // 0 = not started (of the latest attempt)
+  std::int64_t finished_ms = 0;  // 0 = not finished
   std::int64_t updated_ms = 0;
-  std::string cost_json = "{}";         // core::estimate_cost as JSON
-  std::string warnings_json = "[]";     // load_job's warnings [{pointer, message}]
+  std::string cost_json = "{}";      // core::estimate_cost as JSON
+  std::string warnings_json = "[]";  // load_job's warnings [{pointer, message}]
   int speeds_done = 0;
   int speeds_total = 0;
   std::optional<double> current_speed_rpm;  // the speed being run
   std::optional<double> last_speed_rpm;     // the last speed finished
   std::optional<double> eta_s;              // [s] estimated time left
-  int attempts = 0;                     // runs started (a restart after a crash adds one)
-  std::string error_reason;             // failed (or cancelled by the server): why
-  std::string error_details_json = "[]";  // [{pointer, message}] when the input was invalid
-  std::int64_t steps = 0;               // integration steps simulated (finished jobs)
-  std::int64_t result_bytes = 0;        // size of result.h5
+  int attempts = 0;                         // runs started (a restart after a crash adds one)
+  std::string error_reason;                 // failed (or cancelled by the server): why
+  std::string error_details_json = "[]";    // [{pointer, message}] when the input was invalid
+  std::int64_t steps = 0;                   // integration steps simulated (finished jobs)
+  std::int64_t result_bytes = 0;            // size of result.h5
 };
 
 struct JobPage {
@@ -82,7 +82,7 @@ struct JobOutcome {
   std::string error_details_json = "[]";
   std::int64_t steps = 0;
   std::int64_t result_bytes = 0;
-  std::optional<int> speeds_done;     // final progress when known
+  std::optional<int> speeds_done;  // final progress when known
 };
 
 enum class CancelOutcome { not_found, cancelled, cancelling, finished };

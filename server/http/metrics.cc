@@ -28,8 +28,8 @@ void header(std::ostringstream& out, const char* name, const char* type, const c
 
 }  // namespace
 
-void Metrics::observe_request(const std::string& route, const std::string& method,
-                              unsigned status, double seconds) {
+void Metrics::observe_request(const std::string& route, const std::string& method, unsigned status,
+                              double seconds) {
   const std::lock_guard lock(mutex_);
   ++requests_[{route, method, status}];
   Histogram& h = latency_[route];

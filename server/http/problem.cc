@@ -58,9 +58,7 @@ const ProblemType* find_problem_type(std::string_view slug) {
   return nullptr;
 }
 
-std::string problem_type_uri(std::string_view slug) {
-  return "/v1/problems/" + std::string(slug);
-}
+std::string problem_type_uri(std::string_view slug) { return "/v1/problems/" + std::string(slug); }
 
 Problem make_problem(std::string_view slug, std::string detail) {
   const ProblemType* type = find_problem_type(slug);
@@ -71,6 +69,10 @@ Problem make_problem(std::string_view slug, std::string detail) {
   p.title = std::string(type->title);
   p.detail = std::move(detail);
   return p;
+}
+
+std::string json_text(const nlohmann::json& value) {
+  return value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 nlohmann::json issues_json(const std::vector<core::CompileIssue>& issues) {

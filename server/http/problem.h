@@ -8,12 +8,11 @@
 // GET /v1/problems/<slug>, in api/openapi.json and in server/http/README_API.md.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "core/compile.h"
 
@@ -31,10 +30,10 @@ const ProblemType* find_problem_type(std::string_view slug);
 
 struct Problem {
   unsigned status = 500;
-  std::string slug;     // a problem_types() slug
+  std::string slug;  // a problem_types() slug
   std::string title;
-  std::string detail;   // this occurrence, for a human
-  nlohmann::json extensions = nlohmann::json::object();  // "errors", "limits", "offset", ...
+  std::string detail;                                        // this occurrence, for a human
+  nlohmann::json extensions = nlohmann::json::object();      // "errors", "limits", "offset", ...
   std::vector<std::pair<std::string, std::string>> headers;  // Retry-After, Allow, ...
 };
 
@@ -46,6 +45,10 @@ nlohmann::json problem_json(const Problem& problem, std::string_view instance);
 
 // [{"pointer", "message"}, ...]: load_job's (and compile()'s) issues as problem `errors`.
 nlohmann::json issues_json(const std::vector<core::CompileIssue>& issues);
+
+// JSON text for the wire and the store: any invalid UTF-8 (a message quoting a client's bytes)
+// is replaced by U+FFFD instead of throwing.
+std::string json_text(const nlohmann::json& value);
 
 inline constexpr std::string_view kProblemContentType = "application/problem+json";
 std::string problem_type_uri(std::string_view slug);

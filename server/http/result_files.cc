@@ -1,5 +1,6 @@
 #include "server/http/result_files.h"
 
+#include <H5Cpp.h>
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -13,8 +14,6 @@
 #include <stdexcept>
 #include <system_error>
 #include <vector>
-
-#include <H5Cpp.h>
 
 #include "api/result_hdf5.h"
 
@@ -69,8 +68,7 @@ std::string read_string_attribute(const H5::H5Object& object, const char* name) 
   return value;
 }
 
-std::vector<std::string> read_string_array_attribute(const H5::H5Object& object,
-                                                     const char* name) {
+std::vector<std::string> read_string_array_attribute(const H5::H5Object& object, const char* name) {
   if (!object.attrExists(name)) return {};
   const H5::Attribute attribute = object.openAttribute(name);
   const H5::DataSpace space = attribute.getSpace();
@@ -125,10 +123,10 @@ struct SeriesKindName {
   std::string_view segment;  // in the URL
   const char* group;         // in the HDF5 run group
 };
-constexpr SeriesKindName kSeriesKinds[] = {{SeriesKind::orbit, "orbit", "orbit"},
-                                           {SeriesKind::poincare, "poincare", "poincare"},
-                                           {SeriesKind::contact_forces, "contact-forces",
-                                            "contacts"}};
+constexpr SeriesKindName kSeriesKinds[] = {
+    {SeriesKind::orbit, "orbit", "orbit"},
+    {SeriesKind::poincare, "poincare", "poincare"},
+    {SeriesKind::contact_forces, "contact-forces", "contacts"}};
 
 const SeriesKindName& kind_name(SeriesKind kind) {
   for (const SeriesKindName& k : kSeriesKinds) {
@@ -164,8 +162,8 @@ json read_series(const SeriesGroup& series, std::uint64_t start, std::uint64_t r
     if (dataset_length(dataset) != series.total) continue;  // not a column of this series
     json entry = {{"unit", read_string_attribute(dataset, "units")}};
     if (dataset.getTypeClass() == H5T_INTEGER) {
-      entry["values"] = read_hyperslab<std::int64_t>(dataset, H5::PredType::NATIVE_INT64, start,
-                                                     rows, stride);
+      entry["values"] =
+          read_hyperslab<std::int64_t>(dataset, H5::PredType::NATIVE_INT64, start, rows, stride);
     } else if (dataset.getTypeClass() == H5T_FLOAT) {
       // Non-finite samples become null (JSON has no NaN).
       entry["values"] =

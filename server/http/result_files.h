@@ -10,12 +10,11 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <variant>
-
-#include <nlohmann/json.hpp>
 
 #include "core/job.h"
 
@@ -47,11 +46,11 @@ std::string_view to_string(SeriesKind kind);  // the path segment
 struct SliceRequest {
   SeriesKind kind = SeriesKind::orbit;
   std::uint64_t speed_index = 0;
-  std::optional<std::string> name;  // one element (or contact "inner:outer"); none = all
-  std::uint64_t start = 0;          // first sample
+  std::optional<std::string> name;     // one element (or contact "inner:outer"); none = all
+  std::uint64_t start = 0;             // first sample
   std::optional<std::uint64_t> count;  // samples per series; none = as many as the cap allows
   std::uint64_t stride = 1;
-  std::uint64_t max_points = 0;     // cap on the samples of the whole response (all series)
+  std::uint64_t max_points = 0;  // cap on the samples of the whole response (all series)
 };
 
 struct SliceResult {

@@ -202,8 +202,7 @@ Reply Router::handle(const Request& request) const {
     reply.route = "error";
     const std::string target(request.target());
     reply.message = problem_response(make_problem("internal-error", e.what()),
-                                     target.substr(0, target.find('?')), request.version(),
-                                     false);
+                                     target.substr(0, target.find('?')), request.version(), false);
     return reply;
   }
 }
@@ -216,8 +215,8 @@ Reply Router::dispatch(const Request& request) const {
   const auto bad_target = [&](const std::string& detail) {
     Reply reply;
     reply.route = "unmatched";
-    reply.message = problem_response(make_problem("bad-request", detail), c.path,
-                                     request.version(), request.keep_alive());
+    reply.message = problem_response(make_problem("bad-request", detail), c.path, request.version(),
+                                     request.keep_alive());
     return reply;
   };
   if (!c.path.starts_with("/")) return bad_target("the request target must be an absolute path");
@@ -303,7 +302,7 @@ StringResponse Router::problem_response(const Problem& problem, std::string_view
   res.set(http::field::cache_control, "no-store");
   for (const auto& [name, value] : problem.headers) res.set(name, value);
   res.keep_alive(keep_alive && !jobs_.draining());
-  res.body() = problem_json(problem, instance).dump();
+  res.body() = json_text(problem_json(problem, instance));
   res.prepare_payload();
   return res;
 }
@@ -311,15 +310,14 @@ StringResponse Router::problem_response(const Problem& problem, std::string_view
 Reply Router::problem_reply(const Context& c, const Problem& problem) const {
   Reply reply;
   reply.route = c.route;
-  reply.message =
-      problem_response(problem, c.path, c.request.version(), c.request.keep_alive());
+  reply.message = problem_response(problem, c.path, c.request.version(), c.request.keep_alive());
   return reply;
 }
 
 Reply Router::json_reply(const Context& c, http::status status, const json& body) const {
   Reply reply;
   reply.route = c.route;
-  std::string text = body.dump();
+  std::string text = json_text(body);
   if (status == http::status::ok && c.request.method() != http::verb::post) {
     const std::string etag = strong_etag(text);
     const auto inm = c.request.find(http::field::if_none_match);
@@ -351,8 +349,8 @@ Reply Router::file_reply(const Context& c, const fs::path& file, std::string_vie
   try {
     etag = file_etag(file, size);
   } catch (const std::exception& e) {
-    return problem_reply(c, make_problem("internal-error",
-                                         "the result file is missing: " + std::string(e.what())));
+    return problem_reply(
+        c, make_problem("internal-error", "the result file is missing: " + std::string(e.what())));
   }
   const auto header = [&](auto& res) {
     res.set(http::field::server, "rotordem/" + std::string(api::rotordem_version()));
@@ -377,9 +375,8 @@ Reply Router::file_reply(const Context& c, const fs::path& file, std::string_vie
   const auto range = c.request.find(http::field::range);
   const auto if_range = c.request.find(http::field::if_range);
   // If-Range with another validator: the file changed, send all of it (RFC 9110 §13.1.5).
-  const bool range_applies =
-      ranges && range != c.request.end() &&
-      (if_range == c.request.end() || trim(if_range->value()) == etag);
+  const bool range_applies = ranges && range != c.request.end() &&
+                             (if_range == c.request.end() || trim(if_range->value()) == etag);
   if (range_applies) {
     const auto parsed = parse_range(range->value(), size);
     if (std::holds_alternative<RangeUnsatisfiable>(parsed)) {
@@ -395,8 +392,7 @@ Reply Router::file_reply(const Context& c, const fs::path& file, std::string_vie
       partial = true;
     }
   }
-  FileResponse res{partial ? http::status::partial_content : http::status::ok,
-                   c.request.version()};
+  FileResponse res{partial ? http::status::partial_content : http::status::ok, c.request.version()};
   header(res);
   res.set(http::field::content_type, content_type);
   if (partial) {
@@ -407,8 +403,8 @@ Reply Router::file_reply(const Context& c, const fs::path& file, std::string_vie
   beast::error_code ec;
   res.body().file.open(file.c_str(), beast::file_mode::scan, ec);
   if (ec) {
-    return problem_reply(c, make_problem("internal-error", "cannot open the result file: " +
-                                                               ec.message()));
+    return problem_reply(
+        c, make_problem("internal-error", "cannot open the result file: " + ec.message()));
   }
   res.body().offset = first;
   res.body().length = length;
@@ -437,7 +433,9 @@ std::variant<JobRecord, Reply> Router::find_job(const Context& c, bool succeeded
   return std::move(*job);
 }
 
-Reply Router::livez(const Context& c) const { return json_reply(c, http::status::ok, {{"status", "ok"}}); }
+Reply Router::livez(const Context& c) const {
+  return json_reply(c, http::status::ok, {{"status", "ok"}});
+}
 
 Reply Router::readyz(const Context& c) const {
   const Readiness r = jobs_.readiness();
@@ -459,8 +457,8 @@ Reply Router::readyz(const Context& c) const {
 Reply Router::metrics(const Context& c) const {
   Reply reply;
   reply.route = c.route;
-  StringResponse res = respond(c, http::status::ok, metrics_.render(jobs_.gauges()),
-                               kPrometheusText);
+  StringResponse res =
+      respond(c, http::status::ok, metrics_.render(jobs_.gauges()), kPrometheusText);
   res.set(http::field::cache_control, "no-store");
   reply.message = std::move(res);
   return reply;
@@ -489,20 +487,19 @@ Reply Router::submit(const Context& c) const {
     std::transform(media.begin(), media.end(), media.begin(),
                    [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
     if (media != kJson && !media.ends_with("+json")) {
-      return problem_reply(
-          c, make_problem("unsupported-media-type",
-                          "Content-Type " + std::string(content_type->value()) +
-                              ": send the job document as application/json (curl: -H "
-                              "'Content-Type: application/json')"));
+      return problem_reply(c,
+                           make_problem("unsupported-media-type",
+                                        "Content-Type " + std::string(content_type->value()) +
+                                            ": send the job document as application/json (curl: -H "
+                                            "'Content-Type: application/json')"));
     }
   }
   const auto key = c.request.find("Idempotency-Key");
   SubmitResult r = jobs_.submit(c.request.body(),
-                                key == c.request.end() ? std::string()
-                                                       : std::string(key->value()));
+                                key == c.request.end() ? std::string() : std::string(key->value()));
   if (r.problem) return problem_reply(c, *r.problem);
-  Reply reply = json_reply(c, r.created ? http::status::accepted : http::status::ok,
-                           jobs_.resource(*r.job));
+  Reply reply =
+      json_reply(c, r.created ? http::status::accepted : http::status::ok, jobs_.resource(*r.job));
   auto& res = std::get<StringResponse>(reply.message);
   res.set(http::field::location, "/v1/jobs/" + r.job->id);
   if (!r.created) res.set("Idempotent-Replayed", "true");
@@ -613,18 +610,16 @@ Reply Router::cancel(const Context& c) const {
   }
   if (r.outcome == CancelOutcome::finished) {
     const std::string state(to_string(r.job->state));
-    Problem p = make_problem("job-finished", "job " + id + " has already " +
-                                                 (r.job->state == JobState::succeeded
-                                                      ? "succeeded"
-                                                      : "failed"));
+    Problem p = make_problem("job-finished",
+                             "job " + id + " has already " +
+                                 (r.job->state == JobState::succeeded ? "succeeded" : "failed"));
     p.extensions["state"] = state;
     return problem_reply(c, p);
   }
   // cancelling: the sweep stops at its next check; cancelled: done.
-  return json_reply(c,
-                    r.outcome == CancelOutcome::cancelling ? http::status::accepted
-                                                           : http::status::ok,
-                    jobs_.resource(*r.job));
+  return json_reply(
+      c, r.outcome == CancelOutcome::cancelling ? http::status::accepted : http::status::ok,
+      jobs_.resource(*r.job));
 }
 
 Reply Router::result(const Context& c) const {
@@ -645,9 +640,9 @@ Reply Router::result_h5(const Context& c) const {
 Reply Router::series(const Context& c) const {
   const std::optional<SeriesKind> kind = parse_series_kind(c.param("series"));
   if (!kind) {
-    return problem_reply(c, make_problem("not-found",
-                                         "no series " + c.param("series") +
-                                             "; series: orbit, poincare, contact-forces"));
+    return problem_reply(
+        c, make_problem("not-found", "no series " + c.param("series") +
+                                         "; series: orbit, poincare, contact-forces"));
   }
   auto found = find_job(c, true);
   if (auto* reply = std::get_if<Reply>(&found)) return std::move(*reply);
@@ -666,10 +661,9 @@ Reply Router::series(const Context& c) const {
     const auto number = [&, &key = key, &value = value](std::uint64_t min) {
       const auto v = parse_unsigned(value);
       if (!v || *v < min || *v > (1ull << 53)) {
-        errors.push_back(
-            {{"parameter", key},
-             {"message", "must be an integer >= " + std::to_string(min) + ", got \"" + value +
-                             "\""}});
+        errors.push_back({{"parameter", key},
+                          {"message", "must be an integer >= " + std::to_string(min) + ", got \"" +
+                                          value + "\""}});
         return min;
       }
       return *v;
@@ -684,13 +678,13 @@ Reply Router::series(const Context& c) const {
       request.name = value;
     } else {
       errors.push_back({{"parameter", key},
-                        {"message", "unknown parameter; series take start, count, stride and "
-                                    "element (or name, for contacts)"}});
+                        {"message",
+                         "unknown parameter; series take start, count, stride and "
+                         "element (or name, for contacts)"}});
     }
   }
   if (!errors.empty()) return problem_reply(c, bad_parameters(errors));
-  const SliceResult slice =
-      read_series_slice(jobs_.job_dir(job.id) / kResultFileName, request);
+  const SliceResult slice = read_series_slice(jobs_.job_dir(job.id) / kResultFileName, request);
   if (!slice.body) return problem_reply(c, make_problem("not-found", slice.not_found));
   json body = *slice.body;
   body["job"] = job.id;

@@ -1,10 +1,15 @@
 #include "server/http/serve.h"
 
+#include <H5Cpp.h>
 #include <fcntl.h>
 #include <sys/file.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/address.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <boost/asio/thread_pool.hpp>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -17,12 +22,6 @@
 #include <system_error>
 #include <thread>
 #include <vector>
-
-#include <H5Cpp.h>
-#include <boost/asio/io_context.hpp>
-#include <boost/asio/ip/address.hpp>
-#include <boost/asio/signal_set.hpp>
-#include <boost/asio/thread_pool.hpp>
 
 #include "server/http/config.h"
 #include "server/http/job_queue.h"

@@ -1,11 +1,10 @@
 #include "server/http/session.h"
 
+#include <boost/asio/dispatch.hpp>
+#include <boost/asio/post.hpp>
 #include <chrono>
 #include <optional>
 #include <string>
-
-#include <boost/asio/dispatch.hpp>
-#include <boost/asio/post.hpp>
 
 #include "server/http/log.h"
 
@@ -112,10 +111,10 @@ class Session : public std::enable_shared_from_this<Session> {
     if (ec == http::error::body_limit) {
       problem = body_too_large();
     } else if (ec == http::error::header_limit) {
-      problem = make_problem("header-too-large",
-                             "the request header is larger than the limit of " +
-                                 std::to_string(context_.config.max_header_bytes) +
-                                 " bytes (max_header_bytes)");
+      problem =
+          make_problem("header-too-large", "the request header is larger than the limit of " +
+                                               std::to_string(context_.config.max_header_bytes) +
+                                               " bytes (max_header_bytes)");
     } else if (ec.category() == http_category && ec != http::error::end_of_stream &&
                ec != http::error::partial_message) {
       problem = make_problem("bad-request", "the request is not valid HTTP/1.1: " + ec.message());
@@ -140,9 +139,9 @@ class Session : public std::enable_shared_from_this<Session> {
     ++context_.requests_in_flight;
     Reply reply;
     reply.route = "unread";
-    reply.message = context_.router.problem_response(problem, target.substr(0, target.find('?')),
-                                                     has_header ? parser_->get().version() : 11,
-                                                     false);
+    reply.message =
+        context_.router.problem_response(problem, target.substr(0, target.find('?')),
+                                         has_header ? parser_->get().version() : 11, false);
     lingering_ = true;
     send(std::move(reply));
   }

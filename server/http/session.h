@@ -15,12 +15,11 @@
 #pragma once
 
 #include <atomic>
-#include <memory>
-
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <boost/asio/strand.hpp>
 #include <boost/asio/thread_pool.hpp>
+#include <memory>
 
 #include "server/http/config.h"
 #include "server/http/http_types.h"

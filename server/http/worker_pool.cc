@@ -1,12 +1,11 @@
 #include "server/http/worker_pool.h"
 
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <numeric>
 #include <optional>
 #include <sstream>
 #include <system_error>
-
-#include <nlohmann/json.hpp>
 
 #include "api/job_json.h"
 #include "api/sweep_output.h"
@@ -32,10 +31,9 @@ std::string issues_text(const std::vector<api::Issue>& issues) {
 }
 
 std::int64_t total_steps(const core::SweepResult& result) {
-  return std::accumulate(result.speeds.begin(), result.speeds.end(), std::int64_t{0},
-                         [](std::int64_t sum, const core::SpeedResult& s) {
-                           return sum + s.run.steps;
-                         });
+  return std::accumulate(
+      result.speeds.begin(), result.speeds.end(), std::int64_t{0},
+      [](std::int64_t sum, const core::SpeedResult& s) { return sum + s.run.steps; });
 }
 
 }  // namespace
@@ -114,9 +112,9 @@ void WorkerPool::run_one(const std::string& id, RunningJob& running) {
     if (!store_.mark_running(id, 0)) return;
     JobOutcome outcome;
     outcome.state = JobState::failed;
-    outcome.error_reason = "the stored job document can no longer be loaded: " +
-                           issues_text(loaded.errors);
-    outcome.error_details_json = issues_json(loaded.errors).dump();
+    outcome.error_reason =
+        "the stored job document can no longer be loaded: " + issues_text(loaded.errors);
+    outcome.error_details_json = json_text(issues_json(loaded.errors));
     store_.finish(id, outcome);
     metrics_.job_finished("failed");
     log_line("job " + id + " failed: " + outcome.error_reason);
@@ -174,7 +172,7 @@ void WorkerPool::run_one(const std::string& id, RunningJob& running) {
       const fs::path result_file = directory / kResultFileName;
       api::write_sweep_hdf5(result_file.string(), json::parse(record->document), job, result);
       write_file_durably(directory / kSummaryFileName,
-                         result_document(id, api::sweep_summary_json(job, result)).dump());
+                         json_text(result_document(id, api::sweep_summary_json(job, result))));
       outcome.state = JobState::succeeded;
       outcome.result_bytes = static_cast<std::int64_t>(fs::file_size(result_file));
       outcome.speeds_done = total;
@@ -201,9 +199,8 @@ void WorkerPool::drain(std::chrono::duration<double> grace) {
   queue_.close();
   {
     std::unique_lock lock(mutex_);
-    const auto deadline =
-        std::chrono::steady_clock::now() +
-        std::chrono::duration_cast<std::chrono::steady_clock::duration>(grace);
+    const auto deadline = std::chrono::steady_clock::now() +
+                          std::chrono::duration_cast<std::chrono::steady_clock::duration>(grace);
     idle_.wait_until(lock, deadline, [&] { return running_.empty() || expedite_; });
     for (auto& [id, job] : running_) {
       job->requeue = true;

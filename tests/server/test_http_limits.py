@@ -71,8 +71,9 @@ class HttpLimitsTest(SharedServerTest):
 
     def test_body_too_large_with_the_whole_body_sent(self):
         # http.client writes the whole body before it reads: the server answers 413 and keeps
-        # reading (and dropping) until the client is done, so that it gets the answer.
-        body = b"[" + b"0," * MAX_BODY + b"0]"
+        # reading (and dropping) until the client is done, so that it gets the answer. 4 MB is
+        # more than the socket buffers hold, so without that the client would get a reset.
+        body = b"[" + b"0," * (2 << 20) + b"0]"
         r = self.s.request("POST", "/v1/jobs", body=body,
                            headers={"Content-Type": "application/json"})
         p = self.assertProblem(r, 413, "body-too-large")
