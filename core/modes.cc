@@ -825,6 +825,10 @@ class Analysis {
     LateralSystem s = lateral_system(m_, true);
     s.b += m_.gravity_force.head(m_.num_translational_dof);
     const Eigen::VectorXd q = equilibrium(s);
+    for (const ModeNode& nd : r_.nodes) {
+      r_.equilibrium.push_back({element_position(m_, nd.element, 0, q),
+                                element_position(m_, nd.element, 1, q)});
+    }
     Eigen::MatrixXd k = s.k, c = s.c;
     for (const Bearing& b : m_.bearings) {
       const FilmState st = film_state(m_, b, q);

@@ -125,6 +125,7 @@ struct ModesReport {
   std::vector<ModeNode> nodes;
   ModeProblem lateral, torsional;
   std::vector<BearingLinearisation> bearings;  // speed_rpm > 0 only
+  std::vector<Vec2> equilibrium;               // [m] per ModeNode, speed_rpm > 0 only
   std::vector<ShaftSpans> spans;
   std::vector<std::string> assumptions;
   std::vector<std::string> warnings;

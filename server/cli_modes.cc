@@ -153,7 +153,12 @@ json report_json(const core::Scene& scene, const core::Model& model, const core:
               {"lateral", lateral},
               {"torsional", torsional},
               {"span_reduction", spans}};
-  if (r.speed_rpm > 0.0) out["bearings"] = bearings;
+  if (r.speed_rpm > 0.0) {
+    out["bearings"] = bearings;
+    json eq = json::array();
+    for (const core::Vec2& p : r.equilibrium) eq.push_back({p[0], p[1]});
+    out["static_equilibrium_m"] = eq;  // [x, y] per node, in the order of "nodes"
+  }
   return out;
 }
 
