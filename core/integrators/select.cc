@@ -1,6 +1,9 @@
 #include "core/integrators/select.h"
 
 #include <cmath>
+#include <numbers>
+
+#include "core/stability.h"
 
 namespace rotordem::core {
 
@@ -8,6 +11,8 @@ namespace {
 
 // Flexible bending links in a chain from which the scene counts as multi-span.
 constexpr int kMultiSpanLinks = 3;
+// Steps per revolution that RK4's stability alone needs beyond which a smooth scene is stiff.
+constexpr double kStiffSteps = 1000.0;
 
 // True when pair c cannot close while every oil film holds: its inner element moves with a
 // journal (same rigid body) whose bearing clearance is smaller than the pair's gap, and both
@@ -79,13 +84,27 @@ IntegratorChoice choose_integrator(const Model& m, const RunConfig& cfg, double 
       break;
     case SceneRegime::oil_film:
     case SceneRegime::multi_span:
-    case SceneRegime::structural:
+    case SceneRegime::structural: {
+      // Stiff (stability, not accuracy, sets the step): leapfrog has the largest stable step
+      // per evaluation (2/omega against RK4's 2.83/omega for 4 evaluations).
+      const double period = 2.0 * std::numbers::pi / omega;
+      const StepLimits rk4 = estimate_step(m, omega, 0.5, IntegratorKind::rk4);
+      const StepLimits lf = estimate_step(m, omega, 0.5, IntegratorKind::leapfrog);
+      if (std::isfinite(rk4.dt) && period / rk4.dt > kStiffSteps && lf.dt > 0.25 * rk4.dt) {
+        out.kind = IntegratorKind::leapfrog;
+        out.reason = std::string(regime_name(out.regime)) + ": stiff (RK4 would need " +
+                     std::to_string(static_cast<int>(period / rk4.dt)) +
+                     " steps/rev for stability alone): leapfrog, the largest stable step per "
+                     "evaluation, with the same h vs h/2 accuracy check";
+        break;
+      }
       out.kind = IntegratorKind::rk4;
       out.reason = std::string(regime_name(out.regime)) +
                    ": smooth forces; RK4 with the fixed step that meets the tolerance (h vs h/2 "
                    "pilot) is 4th order, and its Poincare map is exactly periodic (an adaptive "
                    "step sequence adds noise that near a flip reads as Period-2)";
       break;
+    }
   }
   return out;
 }

@@ -12,7 +12,11 @@
 //   multi_span       a continuous shaft or a chain of flexible bending links (structural modes
 //                    far above the running speed)
 //   structural       none of these (e.g. a Jeffcott rotor without rub)
-// and the rule per regime is in select.cc (choose_integrator) with the measured reason.
+// and the rule per regime is in select.cc (choose_integrator) with the measured reason:
+//   rub                         dopri5 (contact-onset location, steps where the impacts are)
+//   oil film, multi-span, ...   RK4 with an accuracy-checked fixed step (exactly periodic
+//                               Poincare map); leapfrog when stiff (RK4 would need > 1000
+//                               steps/rev for stability alone: a stiff shaft)
 // A user who gives a step (dt or steps_per_revolution) with `automatic` gets the fixed-step
 // method of the regime at that step: a step is a request for a fixed-step method.
 #pragma once
