@@ -330,8 +330,9 @@ struct FieldsOf<core::ShaftSegmentDesc> {
     v.field("density", s.density,
             {.description = "Material density", .unit = "kg/m^3", .min = 0.0});
     v.field("divisions", s.divisions,
-            {.description = "Beam intervals in the segment (divisions - 1 nodes are added "
-                            "inside it)",
+            {.description = "Beam intervals in the segment; stations inside it are nodes too, "
+                            "and the pieces between them share the divisions in proportion to "
+                            "length (at least one each)",
              .unit = "-",
              .min = 1.0});
   }
