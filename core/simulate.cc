@@ -418,6 +418,17 @@ int method_order(IntegratorKind kind) {
   return 5;
 }
 
+// Steps per revolution after an accuracy check found `err` (per step) above `tolerance`: the
+// method's order says how much finer, with a margin, at least kPilotMinGrowth; x2 if unstable.
+int refined_steps(int spr, double err, double tolerance, IntegratorKind kind) {
+  const double grow =
+      std::isfinite(err)
+          ? std::max(kPilotMinGrowth,
+                     kPilotMargin * std::pow(err / tolerance, 1.0 / method_order(kind)))
+          : 2.0;
+  return static_cast<int>(std::min(std::ceil(spr * grow), kMaxStepsPerRevolution));
+}
+
 // Resolution check of a fixed step (h vs h/2): `steps` steps of dt from `start`, and twice as
 // many of dt/2; returns the Richardson estimate of the position error of the dt run, max over
 // the translational DOFs, in units of L. +inf if a run fails (non-finite: the step is
@@ -549,12 +560,7 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
         const double err =
             step_halving_error(m, kind, ws.drive, dt_nominal, spr, probe, length) / spr;
         if (err <= tolerance) break;
-        const double grow = std::isfinite(err)
-                                ? std::max(kPilotMinGrowth,
-                                           kPilotMargin * std::pow(err / tolerance,
-                                                                   1.0 / method_order(kind)))
-                                : 2.0;
-        spr = static_cast<int>(std::min(std::ceil(spr * grow), kMaxStepsPerRevolution));
+        spr = refined_steps(spr, err, tolerance, kind);
         dt_nominal = period / spr;
         r.step_limited_by = "accuracy (h vs h/2 pilot)";
       }
@@ -634,13 +640,8 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
       } else {
         ++verifications;
         verify_k = k + 1;
-        const double grow = std::isfinite(err)
-                                ? std::max(kPilotMinGrowth,
-                                           kPilotMargin *
-                                               std::pow(err / tolerance, 1.0 / method_order(kind)))
-                                : 2.0;
         const int old_spr = spr;
-        spr = static_cast<int>(std::min(std::ceil(spr * grow), kMaxStepsPerRevolution));
+        spr = refined_steps(spr, err, tolerance, kind);
         dt_nominal = period / spr;
         apply_bounds(dt_nominal);
         rec.retune(spr);
