@@ -93,7 +93,8 @@ struct ModeProblem {
   std::string description;
   bool damped = false;
   int num_dof = 0;         // DOFs of the eigenproblem after constraints
-  int num_rigid_body = 0;  // zero-frequency modes in the whole spectrum
+  int num_rigid_body = 0;  // zero-frequency modes in the whole spectrum (damped problem: zero
+                           // eigenvalues of the first-order system, two per free rigid motion)
   int num_overdamped = 0;  // real eigenvalues (damped problem)
   std::string fe_check;    // what the FE check solved, or why it did not run
   std::vector<Mode> modes; // the lowest max_modes
