@@ -105,6 +105,9 @@ struct RunResult {
   RunStatus status = RunStatus::completed;
   Divergence divergence;               // meaningful when status == diverged
   std::string integrator;              // name of the method actually used
+  std::string integrator_reason;       // why (automatic: the scene's regime and the rule)
+  double resolution_error = -1.0;      // fixed step: positions with dt vs dt/2 over a few
+                                       // revolutions, units of the length scale (< 0: not checked)
   double speed_rpm = 0.0;
   double dt = 0.0;                     // [s] (initial step for adaptive methods)
   int steps_per_revolution = 0;

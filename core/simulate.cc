@@ -803,6 +803,7 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
                                                 std::round(span / dt_nominal)));
     const double err = step_halving_error(m, kind, ws.drive, dt_nominal, std::max(1, steps),
                                           check_start, length);
+    r.resolution_error = std::isfinite(err) ? err : -1.0;
     if (!(err <= kUnderResolved)) {
       const double p = method_order(kind);
       const double suggested =
@@ -1110,9 +1111,14 @@ RunResult simulate(const Model& m, const RunConfig& cfg, const State* start, con
   ws.drive.omega_start = rpm_to_rad_s(m.drive.run_up_from_rpm);
   ws.drive.ramp_time = m.drive.run_up_duration;
 
-  const IntegratorKind kind = cfg.integrator == IntegratorKind::automatic
-                                  ? choose_integrator(m, cfg, setup.omega).kind
-                                  : cfg.integrator;
+  IntegratorKind kind = cfg.integrator;
+  if (cfg.integrator == IntegratorKind::automatic) {
+    const IntegratorChoice choice = choose_integrator(m, cfg, setup.omega);
+    kind = choice.kind;
+    r.integrator_reason = choice.reason;
+  } else {
+    r.integrator_reason = "requested";
+  }
   r.integrator = integrator_name(kind);
   if (kind == IntegratorKind::dopri5) {
     run_adaptive(m, cfg, start, hooks, setup, ws, r);

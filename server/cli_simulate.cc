@@ -28,7 +28,8 @@ const std::vector<OptionSpec>& simulate_options() {
       {"discard", "D", "transient revolutions discarded before recording (default 0)"},
       {"duration", "S", "run length [s] when the drive speed is 0"},
       {"out", "FILE", "write the result: .h5 (HDF5, see api/HDF5_LAYOUT.md) or .json"},
-      {"integrator", "NAME", "automatic | central_difference | leapfrog | rk4 (default automatic)"},
+      {"integrator", "NAME", "automatic | central_difference | leapfrog | rk4 | dopri5 (default automatic)"},
+      {"tolerance", "TOL", "accuracy asked of automatic and dopri5, units of the clearance (1e-6)"},
       {"dt", "S", "fixed time step [s] (rounded to an integer number of steps per revolution)"},
       {"steps-per-rev", "N", "fixed steps per revolution (instead of --dt)"},
       {"safety", "F", "fraction of the estimated stability limit used by the automatic step (0.5)"},
@@ -59,7 +60,8 @@ std::string flag_of(const std::string& pointer) {
       {"/discard_revolutions", "--discard"}, {"/duration", "--duration"},
       {"/integrator", "--integrator"}, {"/dt", "--dt"},
       {"/steps_per_revolution", "--steps-per-rev"}, {"/safety_factor", "--safety"},
-      {"/section_phase", "--section-phase"}, {"/outputs/orbit_elements", "--orbit"},
+      {"/section_phase", "--section-phase"}, {"/tolerance", "--tolerance"},
+      {"/outputs/orbit_elements", "--orbit"},
       {"/outputs/orbit_decimation", "--decimation"}, {"/outputs/poincare_elements", "--poincare"}};
   for (const auto& [p, flag] : map) {
     if (pointer.rfind(p, 0) == 0) return flag;
@@ -135,6 +137,7 @@ int simulate_main(int argc, char** argv) {
   put_number("dt", doc, "dt");
   put_number("safety", doc, "safety_factor");
   put_number("section-phase", doc, "section_phase");
+  put_number("tolerance", doc, "tolerance");
   if (auto v = args.integer("steps-per-rev", 1)) doc["steps_per_revolution"] = *v;
   if (auto v = args.get("integrator")) doc["integrator"] = *v;
   if (auto v = args.integer("decimation", 1)) outputs["orbit_decimation"] = *v;
@@ -192,11 +195,13 @@ int simulate_main(int argc, char** argv) {
                                     : result.status == core::RunStatus::diverged ? "diverged"
                                                                                  : "cancelled"},
                          {"integrator", result.integrator},
+                         {"integrator_reason", result.integrator_reason},
                          {"speed_rpm", result.speed_rpm},
                          {"steps", result.steps},
                          {"dt_s", result.dt},
                          {"steps_per_revolution", result.steps_per_revolution},
                          {"step_limited_by", result.step_limited_by},
+                         {"resolution_error", result.resolution_error},
                          {"wall_time_s", result.wall_time_s},
                          {"max_orbit_radius_m", max_radius},
                          {"orbit_radius_m", radii},

@@ -93,6 +93,8 @@ template <class F>
 void for_each_summary_field(const core::RunResult& r, F&& f) {
   f("status", "", std::string(to_string(r.status)));
   f("integrator", "", r.integrator);
+  f("integrator_reason", "", r.integrator_reason);
+  f("resolution_error", "length scale", r.resolution_error);
   f("speed_rpm", "rpm", r.speed_rpm);
   f("dt", "s", r.dt);
   f("steps_per_revolution", "-", r.steps_per_revolution);
