@@ -10,6 +10,7 @@
 
 #include "core/analysis/poincare.h"
 #include "core/integrators/integrator.h"
+#include "core/integrators/select.h"
 #include "core/simulate.h"
 #include "core/stability.h"
 #include "core/workspace.h"
@@ -347,8 +348,15 @@ JobCost estimate_cost(const JobDesc& job, const Model& model) {
                              std::isfinite(lim.dt) ? std::ceil(kTwoPi / omega / lim.dt) : 0.0);
     }
     const double revs = transient + job.run.revolutions + lle;
+    const RunConfig cfg = speed_run_config(job, rpm);
+    const IntegratorKind kind = cfg.integrator == IntegratorKind::automatic
+                                    ? choose_integrator(model, cfg, omega).kind
+                                    : cfg.integrator;
+    // Force evaluations per step: RK4 4, Dormand-Prince 6 (FSAL), the leapfrog family 1.
+    const double evals = kind == IntegratorKind::rk4 ? 4.0 : kind == IntegratorKind::dopri5 ? 6.0 : 1.0;
     cost.revolutions += revs;
     cost.steps += revs * spr;
+    cost.force_evaluations += revs * spr * evals;
     const double per_rev_orbit =
         out.orbit_samples_per_revolution > 0 ? out.orbit_samples_per_revolution
                                              : spr / std::max(1, out.orbit_decimation);
@@ -358,9 +366,8 @@ JobCost estimate_cost(const JobDesc& job, const Model& model) {
                            (out.contact_forces ? 5.0 * static_cast<double>(model.contacts.size()) * per_rev_orbit : 0.0) +
                            (out.bearing_forces ? 4.0 * static_cast<double>(model.bearings.size()) * per_rev_orbit : 0.0));
   }
-  const double evals_per_step = job.numerics.integrator == IntegratorKind::rk4 ? 4.0 : 1.0;
   cost.estimated_seconds =
-      cost.steps * evals_per_step * kSecondsPerElementEvaluation * std::max(1, model.num_elements);
+      cost.force_evaluations * kSecondsPerElementEvaluation * std::max(1, model.num_elements);
   return cost;
 }
 

@@ -64,6 +64,7 @@ struct JobCost {
   int speeds = 0;
   double revolutions = 0.0;       // upper bound (transient cap + kept), all speeds
   double steps = 0.0;             // upper bound, all speeds
+  double force_evaluations = 0.0; // upper bound, all speeds (per method: RK4 4 per step, ...)
   double output_points = 0.0;     // stored samples (orbit, contact, bearing, Poincare), all speeds
   double estimated_seconds = 0.0; // from a per-step cost constant of this machine class
 };
