@@ -123,6 +123,10 @@ analysis::LyapunovResult lyapunov_of(const Model& m, const RunResult& run, doubl
   opt.num_transient = kLyapunovTransient;
   opt.num_intervals = kLyapunovIntervals;
   opt.num_blocks = kLyapunovBlocks;
+  // Stop once the exponent is settled beyond the classifier's chaos and periodic thresholds;
+  // a torus (|LLE| below both) runs the full length.
+  opt.stop_above = analysis::kStrongChaosLle;
+  opt.stop_below = analysis::kPeriodicLle;
   return analysis::largest_lyapunov(reference, perturbed, advance, distance, rescale, opt);
 }
 

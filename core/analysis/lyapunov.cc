@@ -1,6 +1,7 @@
 #include "core/analysis/lyapunov.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 namespace rotordem::core::analysis {
@@ -42,6 +43,32 @@ LyapunovResult summarise_log_growth(const std::vector<double>& log_growth,
   res.standard_error = res.spread / std::sqrt(static_cast<double>(num_blocks));
   res.status = Status::ok;
   return res;
+}
+
+bool settled_early(const std::vector<double>& log_growth, const LyapunovOptions& options) {
+  if (!std::isfinite(options.stop_above) && !std::isfinite(options.stop_below)) return false;
+  const std::size_t block = static_cast<std::size_t>(
+      std::max(1, options.num_intervals / std::max(options.num_blocks, 2)));
+  const std::size_t n = log_growth.size();
+  const std::size_t blocks = n / block;
+  if (n % block != 0 || blocks < static_cast<std::size_t>(std::max(options.min_blocks_to_stop, 2)) ||
+      blocks >= static_cast<std::size_t>(options.num_blocks)) {
+    return false;  // mid-block, too few blocks, or the full length anyway
+  }
+  double sum = 0.0, sum2 = 0.0;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const double m = std::accumulate(log_growth.begin() + static_cast<std::ptrdiff_t>(b * block),
+                                     log_growth.begin() + static_cast<std::ptrdiff_t>((b + 1) * block),
+                                     0.0) /
+                     static_cast<double>(block);
+    sum += m;
+    sum2 += m * m;
+  }
+  const double nb = static_cast<double>(blocks);
+  const double mean = sum / nb;
+  const double var = std::max(0.0, (sum2 - nb * mean * mean) / (nb - 1.0));
+  const double margin = options.stop_standard_errors * std::sqrt(var / nb);
+  return mean - margin > options.stop_above || mean + margin < options.stop_below;
 }
 
 }  // namespace rotordem::core::analysis

@@ -23,6 +23,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -37,6 +38,16 @@ struct LyapunovOptions {
   int num_intervals = 1000;          // K, averaged (physics.md: >= 1000 revs)
   int num_blocks = 10;               // blocks for the spread
   double interval_length = 1.0;      // one interval in the caller's unit (1 rev, or T [s])
+  // Sequential stop (off by default): after each completed block, from min_blocks_to_stop
+  // blocks on, stop when the running estimate is stop_standard_errors standard errors (of the
+  // blocks so far) above stop_above or below stop_below: the sign, and which side of the
+  // caller's decision thresholds the exponent is on, is then settled, and more intervals only
+  // narrow an interval that no longer matters. An exponent between the two (a torus) runs the
+  // full length.
+  double stop_above = std::numeric_limits<double>::infinity();
+  double stop_below = -std::numeric_limits<double>::infinity();
+  int min_blocks_to_stop = 4;
+  double stop_standard_errors = 4.0;
 };
 
 struct LyapunovResult {
@@ -54,6 +65,10 @@ struct LyapunovResult {
 // The statistics of the log growth factors ln(d_k / d0) (the non-template part).
 LyapunovResult summarise_log_growth(const std::vector<double>& log_growth,
                                     const LyapunovOptions& options);
+
+// The sequential stop of LyapunovOptions: true when the completed blocks of log_growth (blocks
+// of num_intervals / num_blocks intervals) settle the exponent beyond stop_above / stop_below.
+bool settled_early(const std::vector<double>& log_growth, const LyapunovOptions& options);
 
 // Generic driver. State is any copyable type; the caller supplies
 //   advance(State&)                                  one renormalisation interval,
@@ -99,6 +114,12 @@ LyapunovResult largest_lyapunov(State reference, State perturbed, Advance&& adva
     }
     if (i >= options.num_transient) log_growth.push_back(std::log(d / d0));
     rescale(perturbed, reference, d0 / d);
+    if (i >= options.num_transient && settled_early(log_growth, options)) {
+      LyapunovOptions done = options;
+      done.num_blocks = static_cast<int>(log_growth.size()) /
+                        std::max(1, options.num_intervals / options.num_blocks);
+      return summarise_log_growth(log_growth, done);
+    }
   }
   return summarise_log_growth(log_growth, options);
 }

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "tests/analysis/signals.h"
@@ -76,6 +77,53 @@ TEST(Lyapunov, LinearContractionIsExactAndNegative) {
   ASSERT_EQ(r.status, Status::ok);
   EXPECT_NEAR(r.exponent, std::log(0.5), kLinearTolerance);
   EXPECT_NEAR(r.spread, 0.0, kLinearTolerance);
+}
+
+// The sequential stop: a clearly chaotic map (ln 2 > stop_above) and a clearly contracting one
+// (ln 0.5 < stop_below) stop at the first allowed block with the same answer; an isometry
+// (lambda = 0, between the thresholds: a torus) runs the full length.
+TEST(Lyapunov, SequentialStopSettlesClearSignsEarlyAndToriRunInFull) {
+  LyapunovOptions opt;
+  opt.num_transient = 10;
+  opt.num_intervals = 3000;
+  opt.num_blocks = 10;
+  opt.stop_above = 1e-2;
+  opt.stop_below = -1e-2;
+  opt.min_blocks_to_stop = 4;
+  const auto logistic = [](const Eigen::VectorXd& x) -> Eigen::VectorXd {
+    return (4.0 * x.array() * (1.0 - x.array())).matrix();
+  };
+  const LyapunovResult chaotic = largest_lyapunov_map(logistic, Eigen::VectorXd::Constant(1, 0.3), opt);
+  ASSERT_EQ(chaotic.status, Status::ok) << chaotic.reason;
+  EXPECT_LT(chaotic.num_intervals, opt.num_intervals);
+  EXPECT_GE(chaotic.num_intervals, opt.min_blocks_to_stop * opt.num_intervals / opt.num_blocks);
+  EXPECT_EQ(chaotic.num_intervals % (opt.num_intervals / opt.num_blocks), 0);
+  EXPECT_EQ(chaotic.block_means.size() * (opt.num_intervals / opt.num_blocks),
+            static_cast<std::size_t>(chaotic.num_intervals));
+  EXPECT_NEAR(chaotic.exponent / std::numbers::ln2, 1.0, 5.0 * chaotic.standard_error / std::numbers::ln2);
+  EXPECT_GT(chaotic.exponent - opt.stop_standard_errors * chaotic.standard_error, opt.stop_above);
+
+  const auto contraction = [](const Eigen::VectorXd& x) -> Eigen::VectorXd { return 0.5 * x; };
+  const LyapunovResult periodic =
+      largest_lyapunov_map(contraction, Eigen::VectorXd::Constant(2, 1.0), opt);
+  ASSERT_EQ(periodic.status, Status::ok) << periodic.reason;
+  EXPECT_EQ(periodic.num_intervals, opt.min_blocks_to_stop * opt.num_intervals / opt.num_blocks);
+  EXPECT_NEAR(periodic.exponent, std::log(0.5), kLinearTolerance);
+
+  const auto quarter_turn = [](const Eigen::VectorXd& x) -> Eigen::VectorXd {
+    return Eigen::Vector2d(-x(1), x(0));
+  };
+  const LyapunovResult torus = largest_lyapunov_map(quarter_turn, Eigen::Vector2d(1.0, 0.0), opt);
+  ASSERT_EQ(torus.status, Status::ok) << torus.reason;
+  EXPECT_EQ(torus.num_intervals, opt.num_intervals);
+  EXPECT_EQ(torus.block_means.size(), static_cast<std::size_t>(opt.num_blocks));
+
+  // Off by default: the logistic map runs its full length.
+  LyapunovOptions full = opt;
+  full.stop_above = std::numeric_limits<double>::infinity();
+  full.stop_below = -std::numeric_limits<double>::infinity();
+  EXPECT_EQ(largest_lyapunov_map(logistic, Eigen::VectorXd::Constant(1, 0.3), full).num_intervals,
+            opt.num_intervals);
 }
 
 TEST(Lyapunov, BadInputReturnsAReason) {
