@@ -34,7 +34,8 @@ using testing::read_text;
 using testing::source_path;
 
 const std::vector<std::string> kSceneExamples = {"adiletta_rig", "adiletta_rig_flexible",
-                                                 "jeffcott_rub", "torsion_two_disk"};
+                                                 "jeffcott_rub", "long_shaft", "torsion_two_disk",
+                                                 "turbine_generator"};
 const std::vector<std::string> kJobExamples = {"adiletta_sweep"};
 const std::set<std::string> kLayers = {"syntax", "parser", "compile"};
 
