@@ -122,7 +122,8 @@ class LifecycleTest(ServerTest):
         self.assertEqual(series["count"], 7)
         self.assertEqual(series["next_start"], 5 + 7 * 3)
         units = {name: c["unit"] for name, c in series["columns"].items()}
-        self.assertEqual(units, {"t": "s", "x": "m", "y": "m", "vx": "m/s", "vy": "m/s"})
+        self.assertEqual(units, {"t": "s", "x": "m", "y": "m", "vx": "m/s", "vy": "m/s",
+                                 "spin_angle": "rad", "spin_rate": "rad/s"})
         for c in series["columns"].values():
             self.assertEqual(len(c["values"]), 7)
         t = series["columns"]["t"]["values"]
