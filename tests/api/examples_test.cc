@@ -36,7 +36,7 @@ using testing::source_path;
 const std::vector<std::string> kSceneExamples = {"adiletta_rig", "adiletta_rig_flexible",
                                                  "jeffcott_rub", "long_shaft", "torsion_two_disk",
                                                  "turbine_generator"};
-const std::vector<std::string> kJobExamples = {"adiletta_sweep"};
+const std::vector<std::string> kJobExamples = {"adiletta_sweep", "jeffcott_rub_sweep"};
 const std::set<std::string> kLayers = {"syntax", "parser", "compile"};
 
 // Physical checks of the examples.
@@ -196,6 +196,8 @@ TEST(ValidExamples, ScenesParse) {
 TEST(ValidExamples, SweepEmbedsTheRigUnchanged) {
   EXPECT_EQ(read_json(example_path("adiletta_sweep")).at("scene"),
             read_json(example_path("adiletta_rig")));
+  EXPECT_EQ(read_json(example_path("jeffcott_rub_sweep")).at("scene"),
+            read_json(example_path("jeffcott_rub")));
 }
 
 TEST(CompileLevelValidExamples, ScenesLoad) {
