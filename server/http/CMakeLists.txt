@@ -33,7 +33,7 @@ add_library(rotordem_server STATIC
 target_include_directories(rotordem_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(rotordem_server SYSTEM PRIVATE ${Boost_INCLUDE_DIRS}
   ${SQLite3_INCLUDE_DIRS})
-# Asio without the deprecated interfaces; Beast's file I/O through POSIX calls.
+# Asio without the deprecated interfaces; beast::string_view is std::string_view.
 target_compile_definitions(rotordem_server PRIVATE BOOST_ASIO_NO_DEPRECATED
   BOOST_BEAST_USE_STD_STRING_VIEW)
 # The tsan preset: Boost's spinlocks use std::atomic_thread_fence, which GCC's -Wtsan flags

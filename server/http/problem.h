@@ -5,7 +5,7 @@
 //    "errors": [{"pointer": "/scene/elements/0/mass", "message": "..."}], ...extensions}
 //
 // The types form a fixed catalogue (problem_types()); each is documented at
-// GET /v1/problems/<slug>, in api/openapi.json and in server/http/README_API.md.
+// GET /v1/problems/<slug>, in api/openapi.json and in README.md ("The service").
 #pragma once
 
 #include <nlohmann/json.hpp>

@@ -1,5 +1,5 @@
 // `rotordem serve`: the HTTP/JSON service. See `rotordem serve --help` and
-// server/http/README_API.md.
+// README.md ("The service").
 #pragma once
 
 namespace rotordem::server {
