@@ -30,6 +30,9 @@ struct OutputRequest {
   std::vector<std::string> poincare_elements;  // once-per-revolution samples of these elements
   bool contact_forces = false;                 // per-contact force series (every decimated step)
   bool bearing_forces = false;                 // per-bearing oil-film force series
+  // Internal (the sweep's Lyapunov exponent; not in the job schema): keep the full state at
+  // every recorded section that falls on a step of a fixed-step run (RunResult::section_states).
+  bool section_states = false;
 };
 
 struct RunConfig {
@@ -125,6 +128,9 @@ struct RunResult {
   std::vector<ElementExtremes> extremes;
   std::vector<std::string> warnings;
   State final_state;                   // for restart / continuation
+  // OutputRequest::section_states: the state at each recorded section, in order, when every one
+  // of them is a step of the run's fixed step (else empty).
+  std::vector<State> section_states;
 };
 
 }  // namespace rotordem::core

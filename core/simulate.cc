@@ -624,6 +624,8 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
   const std::int64_t final_check = line.last_transient_section();
   int checkpoint = 0;  // kEarlyChecks[checkpoint] revolutions into the run, then final_check
   std::int64_t verify_k = std::min(final_check, line.first_section() + kEarlyChecks[0]);
+  std::int64_t window_k = 0;       // the section the recorded window started at
+  bool sections_on_steps = false;  // OutputRequest::section_states: all of them so far
   auto section = [&](const State& at, double ts, std::int64_t k) {
     if (!verified && k >= verify_k) {
       const double err =
@@ -658,14 +660,34 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
       check_start = at;
       check_start.t = ts;
       have_check = true;
+      r.section_states.clear();  // the window (re)starts here
+      window_k = k;
     }
   };
   State at_section = s;
+  // OutputRequest::section_states: the window's sections as step states (an interpolated one
+  // would not be a state of the discrete map, so then none are kept).
+  auto keep_section_state = [&](bool on_step) {
+    if (!cfg.outputs.section_states || !line.recording) return;
+    const std::int64_t k = line.next_k;
+    if (k - window_k >= line.keep()) return;
+    if (k == window_k) sections_on_steps = true;
+    if (!on_step || static_cast<std::int64_t>(r.section_states.size()) != k - window_k) {
+      sections_on_steps = false;  // an interpolated section, or one missed
+    }
+    if (!sections_on_steps) {
+      r.section_states.clear();
+      return;
+    }
+    r.section_states.push_back(s);
+    r.section_states.back().t = line.time(k);
+  };
   auto process_sections = [&](bool have_previous) {
     while (revolving) {
       const double ts = line.time(line.next_k);
       if (ts > s.t + kLandingTolerance * ws.dt) break;
-      if (std::fabs(ts - s.t) <= kLandingTolerance * ws.dt) {
+      const bool on_step = std::fabs(ts - s.t) <= kLandingTolerance * ws.dt;
+      if (on_step) {
         section(s, ts, line.next_k);
       } else if (have_previous) {
         at_section.t = ts;
@@ -673,6 +695,7 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
         hermite(backup, s, (ts - backup.t) / (s.t - backup.t), at_section.q, at_section.v);
         section(at_section, ts, line.next_k);
       }
+      keep_section_state(on_step);
       ++line.next_k;
     }
   };

@@ -36,6 +36,9 @@ constexpr int kSpectrumSamplesPerRevolution = 16;
 constexpr int kLyapunovTransient = 50;
 constexpr int kLyapunovIntervals = 300;
 constexpr int kLyapunovBlocks = 10;
+// From the recorded window (lyapunov_exponent): at least this many averaged intervals, else the
+// exponent is computed from the final state with kLyapunovIntervals.
+constexpr int kLyapunovMinWindowIntervals = 100;
 // Separation of the perturbed trajectory, in units of the length scale (physics.md §5.2(a)).
 constexpr double kLyapunovSeparation = 1e-9;
 // Cost model of estimate_cost: seconds per force evaluation and element, measured on the
@@ -77,57 +80,6 @@ Eigen::MatrixXd section_points(const PoincareSeries& p, double length, double om
     pts(k, 3) = p.vy[k] / vscale;
   }
   return pts;
-}
-
-// Largest Lyapunov exponent per revolution from the final state of the run.
-analysis::LyapunovResult lyapunov_of(const Model& m, const RunResult& run, double omega,
-                                     double length, double tolerance) {
-  // The run's own method; the perturbed trajectory replays the reference's adaptive steps.
-  const IntegratorKind kind = run.integrator == "rk4"                  ? IntegratorKind::rk4
-                              : run.integrator == "central_difference" ? IntegratorKind::central_difference
-                              : run.integrator == "dopri5"             ? IntegratorKind::dopri5
-                                                                       : IntegratorKind::leapfrog;
-  RevolutionAdvancer stepper(m, kind, run.steps_per_revolution, omega, tolerance);
-  State reference = run.final_state;
-  stepper.prepare(reference);
-  State perturbed = reference;
-  const double vscale = length * omega;
-  // Perturb every translational coordinate equally (nondimensional).
-  for (int d = 0; d < m.num_translational_dof; ++d) {
-    perturbed.q[d] += kLyapunovSeparation * length;
-  }
-  bool failed = false;
-  bool reference_turn = true;  // largest_lyapunov advances the reference, then the perturbed
-  auto advance = [&](State& s) {
-    if (!stepper.advance(s, !reference_turn)) failed = true;
-    reference_turn = !reference_turn;
-  };
-  auto distance = [&](const State& a, const State& b) {
-    if (failed) return std::numeric_limits<double>::quiet_NaN();
-    double sum = 0.0;
-    for (int d = 0; d < m.num_translational_dof; ++d) {
-      const double dq = (a.q[d] - b.q[d]) / length, dv = (a.v[d] - b.v[d]) / vscale;
-      sum += dq * dq + dv * dv;
-    }
-    return std::sqrt(sum);
-  };
-  auto rescale = [](State& p, const State& r, double factor) {
-    p.q = r.q + factor * (p.q - r.q);
-    p.v = r.v + factor * (p.v - r.v);
-    if (p.v_half.size() == r.v_half.size() && r.v_half.size() > 0) {
-      p.v_half = r.v_half + factor * (p.v_half - r.v_half);
-    }
-  };
-  analysis::LyapunovOptions opt;
-  opt.initial_separation = kLyapunovSeparation;
-  opt.num_transient = kLyapunovTransient;
-  opt.num_intervals = kLyapunovIntervals;
-  opt.num_blocks = kLyapunovBlocks;
-  // Stop once the exponent is settled beyond the classifier's chaos and periodic thresholds;
-  // a torus (|LLE| below both) runs the full length.
-  opt.stop_above = analysis::kStrongChaosLle;
-  opt.stop_below = analysis::kPeriodicLle;
-  return analysis::largest_lyapunov(reference, perturbed, advance, distance, rescale, opt);
 }
 
 SpeedResult run_speed(const JobDesc& job, const Model& m, double rpm, const State* start,
@@ -184,6 +136,8 @@ SpeedResult run_speed(const JobDesc& job, const Model& m, double rpm, const Stat
       return c.converged;
     };
   }
+  // The Lyapunov exponent uses the window's section states as its reference trajectory.
+  cfg.outputs.section_states = job.analysis.classify && job.analysis.lyapunov && obs >= 0;
   out.run = simulate(m, cfg, start, hooks);
   out.transient_revolutions = omega > 0.0 ? out.run.record_start_time * omega / kTwoPi : 0.0;
   if (start) out.transient_revolutions -= start->t * omega / kTwoPi;
@@ -238,10 +192,12 @@ SpeedResult run_speed(const JobDesc& job, const Model& m, double rpm, const Stat
                              !out.classification.evidence.transient);
     if (job.analysis.lyapunov && needs_lle && out.run.status == RunStatus::completed &&
         omega > 0.0 && !(cancel && cancel->load())) {
-      in.lyapunov = lyapunov_of(m, out.run, omega, length, cfg.tolerance);
+      in.lyapunov = lyapunov_exponent(m, out.run, omega, length, cfg.tolerance);
       out.classification = analysis::classify(pts, in, opt);
     }
   }
+  out.run.section_states.clear();
+  out.run.section_states.shrink_to_fit();
   if (want_spectrum && !user_orbit) {
     std::erase_if(out.run.orbits, [&](const OrbitSeries& o) {
       return std::find(job.numerics.outputs.orbit_elements.begin(),
@@ -253,6 +209,75 @@ SpeedResult run_speed(const JobDesc& job, const Model& m, double rpm, const Stat
 }
 
 }  // namespace
+
+// Largest Lyapunov exponent per revolution. A fixed-step RK4 run at constant speed that kept its
+// window's section states (OutputRequest::section_states) is itself the reference: only the
+// perturbed trajectory is integrated, from the window's first section, one revolution per
+// interval against the stored sections (the same discrete map: the same step on the same grid).
+// Otherwise both trajectories are integrated from the run's final state, the perturbed one
+// replaying the reference's adaptive steps.
+analysis::LyapunovResult lyapunov_exponent(const Model& m, const RunResult& run, double omega,
+                                           double length, double tolerance) {
+  const IntegratorKind kind = run.integrator == "rk4"                  ? IntegratorKind::rk4
+                              : run.integrator == "central_difference" ? IntegratorKind::central_difference
+                              : run.integrator == "dopri5"             ? IntegratorKind::dopri5
+                                                                       : IntegratorKind::leapfrog;
+  const std::vector<State>& window = run.section_states;
+  const bool from_window = kind == IntegratorKind::rk4 && !(m.drive.run_up_duration > 0.0) &&
+                           static_cast<int>(window.size()) >
+                               kLyapunovTransient + kLyapunovMinWindowIntervals;
+  RevolutionAdvancer stepper(m, kind, run.steps_per_revolution, omega, tolerance);
+  State reference = from_window ? window.front() : run.final_state;
+  stepper.prepare(reference);
+  State perturbed = reference;
+  const double vscale = length * omega;
+  // Perturb every translational coordinate equally (nondimensional).
+  for (int d = 0; d < m.num_translational_dof; ++d) {
+    perturbed.q[d] += kLyapunovSeparation * length;
+  }
+  std::size_t next_section = 1;  // from_window: the reference's next state
+  bool failed = false;
+  bool reference_turn = true;  // largest_lyapunov advances the reference, then the perturbed
+  auto advance = [&](State& s) {
+    if (reference_turn && from_window) {
+      if (next_section < window.size()) {
+        s = window[next_section++];
+      } else {
+        failed = true;
+      }
+    } else if (!stepper.advance(s, !reference_turn)) {
+      failed = true;
+    }
+    reference_turn = !reference_turn;
+  };
+  auto distance = [&](const State& a, const State& b) {
+    if (failed) return std::numeric_limits<double>::quiet_NaN();
+    double sum = 0.0;
+    for (int d = 0; d < m.num_translational_dof; ++d) {
+      const double dq = (a.q[d] - b.q[d]) / length, dv = (a.v[d] - b.v[d]) / vscale;
+      sum += dq * dq + dv * dv;
+    }
+    return std::sqrt(sum);
+  };
+  auto rescale = [](State& p, const State& r, double factor) {
+    p.q = r.q + factor * (p.q - r.q);
+    p.v = r.v + factor * (p.v - r.v);
+    if (p.v_half.size() == r.v_half.size() && r.v_half.size() > 0) {
+      p.v_half = r.v_half + factor * (p.v_half - r.v_half);
+    }
+  };
+  analysis::LyapunovOptions opt;
+  opt.initial_separation = kLyapunovSeparation;
+  opt.num_transient = kLyapunovTransient;
+  opt.num_intervals = from_window ? static_cast<int>(window.size()) - 1 - kLyapunovTransient
+                                  : kLyapunovIntervals;
+  opt.num_blocks = kLyapunovBlocks;
+  // Stop once the exponent is settled below the classifier's periodic threshold (a contracting
+  // periodic attractor). Not above the chaos threshold: on a torus next to a resonance the block
+  // means wander (5930 rpm on the rig: 0.033 +- 0.006 /rev after 120 intervals, 0.0013 after 300).
+  opt.stop_below = analysis::kPeriodicLle;
+  return analysis::largest_lyapunov(reference, perturbed, advance, distance, rescale, opt);
+}
 
 RunConfig speed_run_config(const JobDesc& job, double speed_rpm) {
   RunConfig cfg = job.numerics;

@@ -70,4 +70,12 @@ struct JobCost {
 };
 JobCost estimate_cost(const JobDesc& job, const Model& model);
 
+// Largest Lyapunov exponent per revolution of a completed run at omega [rad/s] (the sweep's
+// classifier input; Benettin, kLyapunovSeparation = 1e-9 of `length` [m], the observed element's
+// length scale). A constant-speed RK4 run that kept its window's section states
+// (OutputRequest::section_states) is the reference trajectory and only the perturbed one is
+// integrated; otherwise both are, from the run's final state. `tolerance`: dopri5's.
+analysis::LyapunovResult lyapunov_exponent(const Model& m, const RunResult& run, double omega,
+                                           double length, double tolerance);
+
 }  // namespace rotordem::core

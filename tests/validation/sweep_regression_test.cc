@@ -3,12 +3,16 @@
 // must give the same result with 1 and with 2 threads (bit for bit).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "api/job_json.h"
+#include "core/floquet.h"
+#include "core/simulate.h"
 #include "core/sweep.h"
 
 namespace {
@@ -71,6 +75,68 @@ TEST(AdilettaRegression, SameResultWithOneAndTwoThreads) {
     }
     EXPECT_EQ(one.speeds[k].classification.regime, two.speeds[k].classification.regime);
   }
+}
+
+// The sweep's Lyapunov exponent takes the recorded window as its reference trajectory: the
+// window's section states must be states of the run's own one-revolution map (advancing one by
+// a revolution gives the next, to round-off), and the exponent from them must agree with the
+// one from two integrated trajectories and with ln max|mu| of the Floquet multipliers of the
+// Period-1 orbit (3000 rpm: a stable fixed point of the map).
+TEST(AdilettaLyapunov, WindowReferenceIsTheRunsOneRevolutionMap) {
+  constexpr double kRpm = 3000.0;
+  constexpr int kWindow = 256;
+  // Round-off over one revolution of ~90 RK4 steps, in units of the clearance.
+  constexpr double kMapTolerance = 1e-11;
+  // Benettin over 80-120 intervals of the contraction (measured 0.1 % apart): 1 per cent.
+  constexpr double kExponentTolerance = 0.01;
+  const auto job = bundled_job({kRpm});
+  ASSERT_TRUE(job.ok());
+  const core::Model& m = *job.model;
+  core::RunConfig cfg = core::speed_run_config(*job.value, kRpm);
+  cfg.revolutions = kWindow;
+  cfg.discard_revolutions = 300;
+  cfg.outputs.poincare_elements = {"journal_left"};
+  cfg.outputs.section_states = true;
+  const core::RunResult run = core::simulate(m, cfg);
+  ASSERT_EQ(run.status, core::RunStatus::completed);
+  ASSERT_EQ(run.integrator, "rk4");
+  ASSERT_EQ(run.section_states.size(), static_cast<std::size_t>(kWindow));
+  const double omega = core::rpm_to_rad_s(kRpm);
+  const double c = m.bearings.front().clearance;  // the length scale of the sweep [m]
+  const int d = m.dof[m.element_index("journal_left")];
+  ASSERT_EQ(run.poincare.front().x.size(), run.section_states.size());
+  core::RevolutionAdvancer advancer(m, core::IntegratorKind::rk4, run.steps_per_revolution, omega,
+                                    cfg.tolerance);
+  for (std::size_t k : {std::size_t{0}, std::size_t{1}, std::size_t{kWindow / 2},
+                        std::size_t{kWindow - 2}}) {
+    const core::State& here = run.section_states[k];
+    EXPECT_EQ(here.q[d], run.poincare.front().x[k]) << "section " << k;
+    core::State s = here;
+    advancer.prepare(s);
+    ASSERT_TRUE(advancer.advance(s));
+    const core::State& next = run.section_states[k + 1];
+    EXPECT_NEAR(s.t, next.t, 1e-12 * next.t);
+    EXPECT_LT((s.q - next.q).cwiseAbs().maxCoeff() / c, kMapTolerance) << "section " << k;
+    EXPECT_LT((s.v - next.v).cwiseAbs().maxCoeff() / (c * omega), kMapTolerance) << "section " << k;
+  }
+
+  const auto window = core::lyapunov_exponent(m, run, omega, c, cfg.tolerance);
+  core::RunResult without = run;
+  without.section_states.clear();
+  const auto two = core::lyapunov_exponent(m, without, omega, c, cfg.tolerance);
+  core::FloquetOptions fo;
+  fo.steps_per_revolution = run.steps_per_revolution;
+  const core::FloquetResult floquet = core::period_one_orbit(m, kRpm, fo);
+  ASSERT_TRUE(floquet.converged) << floquet.reason;
+  const double expected = std::log(floquet.max_modulus);
+  ASSERT_EQ(window.status, rotordem::core::analysis::Status::ok) << window.reason;
+  ASSERT_EQ(two.status, rotordem::core::analysis::Status::ok) << two.reason;
+  std::cout << "LLE at " << kRpm << " rpm: window " << window.exponent << " /rev ("
+            << window.num_intervals << " intervals), two trajectories " << two.exponent << " ("
+            << two.num_intervals << "), Floquet ln max|mu| " << expected << "\n";
+  ASSERT_LT(expected, 0.0);
+  EXPECT_NEAR(window.exponent / expected, 1.0, kExponentTolerance);
+  EXPECT_NEAR(two.exponent / expected, 1.0, kExponentTolerance);
 }
 
 }  // namespace
