@@ -55,25 +55,31 @@ struct FilmEval {
 };
 
 // Capone's dimensionless force times omega, in "dimensional rates" (see above) [1/s].
-// x, y: eccentricity ratios (eps < 1); ux, uy as defined above.
-inline void capone_force(double x, double y, double ux, double uy, double* wfx, double* wfy) {
-  const double aw = std::sqrt(ux * ux + uy * uy);
-  if (aw == 0.0) {  // exact half-frequency whirl about the centre: no pressure (pitfall 2)
+// x, y: eccentricity ratios (eps < 1); ux, uy as defined above. Returns 1/sqrt(1 - x^2 - y^2),
+// which the film's Couette moment reuses. Written with reciprocals: three divisions and two
+// square roots per call (the film is most of the Adiletta rig's force evaluation).
+inline double capone_force(double x, double y, double ux, double uy, double* wfx, double* wfy) {
+  const double q = 1.0 - x * x - y * y;
+  const double inv_sq = 1.0 / std::sqrt(q);
+  const double aw2 = ux * ux + uy * uy;
+  if (aw2 == 0.0) {  // exact half-frequency whirl about the centre: no pressure (pitfall 2)
     *wfx = 0.0;
     *wfy = 0.0;
-    return;
+    return inv_sq;
   }
-  const double ca = -ux / aw, sa = -uy / aw;
-  const double q = 1.0 - x * x - y * y;
-  const double sq = std::sqrt(q);
+  const double aw = std::sqrt(aw2);
+  const double inv_aw = 1.0 / aw;
+  const double ca = -ux * inv_aw, sa = -uy * inv_aw;
+  const double inv_q = inv_sq * inv_sq;
   const double cross = y * ca - x * sa;
-  const double g = 2.0 / sq * (0.5 * std::numbers::pi + std::atan(cross / sq));
-  const double v = (2.0 + cross * g) / q;
+  const double g = 2.0 * inv_sq * (0.5 * std::numbers::pi + std::atan(cross * inv_sq));
+  const double v = (2.0 + cross * g) * inv_q;
   const double along = x * ca + y * sa;
   const double s = along / (1.0 - along * along);
-  const double scale = -aw / q;
+  const double scale = -aw * inv_q;
   *wfx = scale * (3.0 * x * v - g * sa - 2.0 * s * ca);
   *wfy = scale * (3.0 * y * v + g * ca - 2.0 * s * sa);
+  return inv_sq;
 }
 
 // Polar short-bearing models (ocvirk_pi, full_film), K = mu R L^3 / C^2 folded into
@@ -124,17 +130,18 @@ inline FilmEval evaluate_film(const Bearing& b, double dx, double dy, double dvx
   }
   const double omega = w_journal + w_housing;
   const double xd = dvx * inv_c, yd = dvy * inv_c;  // [1/s]
+  double inv_root = 0.0;  // 1/sqrt(1 - eps_eval^2), eps_eval = min(eps, eps_max)
   if (b.model == BearingModel::capone) {
     double wfx = 0.0, wfy = 0.0;
-    capone_force(x, y, omega * x - 2.0 * yd, omega * y + 2.0 * xd, &wfx, &wfy);
+    inv_root = capone_force(x, y, omega * x - 2.0 * yd, omega * y + 2.0 * xd, &wfx, &wfy);
     out.fx = b.force_factor * wfx;
     out.fy = b.force_factor * wfy;
   } else {
     polar_film_force(b, x, y, xd, yd, omega, &out.fx, &out.fy);
+    const double eps_eval = std::min(eps, b.eps_max);
+    inv_root = 1.0 / std::sqrt(1.0 - eps_eval * eps_eval);
   }
-  const double eps_eval = std::min(eps, b.eps_max);
-  const double couette =
-      -b.couette_factor * (w_journal - w_housing) / std::sqrt(1.0 - eps_eval * eps_eval);
+  const double couette = -b.couette_factor * (w_journal - w_housing) * inv_root;
   const double ex_f = dx * out.fy - dy * out.fx;  // (e x F)_z
   out.torque_journal = couette - 0.5 * ex_f;
   out.torque_housing = -out.torque_journal - ex_f;
