@@ -624,7 +624,7 @@ int cmd_sweep(int argc, char** argv) {
                                                    : IntegratorKind::dopri5;
   }
   const auto model = compile_scene(job.scene);
-  std::ofstream f(out + "/sweep.csv", std::ios::app);
+  std::ofstream f(out + "/sweep.csv");
   auto summary = [&](const std::string& what, const core::SweepResult& r) {
     double transient = 0.0, steps = 0.0, evals = 0.0;
     int converged = 0;
@@ -649,8 +649,17 @@ int cmd_sweep(int argc, char** argv) {
   };
   f << "what,integrator,speeds,threads,wall_s,mean_transient_revs,transient_converged,steps,"
        "force_evaluations,regimes\n";
-  const core::SweepResult two = core::run_sweep(job, model, 2);
-  summary("cold, 2 threads (target < 10 s)", two);
+  // The target row: the median wall time of `repeats` identical runs.
+  const int repeats = std::max(1, std::stoi(arg(argc, argv, "repeats", "3")));
+  std::vector<double> walls;
+  core::SweepResult two;
+  for (int k = 0; k < repeats; ++k) {
+    two = core::run_sweep(job, model, 2);
+    walls.push_back(two.wall_time_s);
+  }
+  std::sort(walls.begin(), walls.end());
+  two.wall_time_s = walls[walls.size() / 2];
+  summary("cold, 2 threads (target < 10 s), median of " + std::to_string(repeats), two);
   for (double tol : {1e-5, 1e-4}) {
     core::JobDesc loose = job;
     loose.numerics.tolerance = tol;
