@@ -5,8 +5,10 @@
 // The scene is put into one regime from the compiled model alone (no trial run):
 //   oil_film         bearings and no contact that can close while the films hold (a contact
 //                    on a rigid body whose journals sit in bearings of smaller clearance is
-//                    unreachable; so is the metal contact of a bearing, which only closes when
-//                    the film breaks)
+//                    unreachable; so is one on a body hung on stiff bending links from such
+//                    journals when a bound on the links' deflection, with a margin of 10, keeps
+//                    it inside the gap; so is the metal contact of a bearing, which only closes
+//                    when the film breaks)
 //   rub              a reachable contact pair (intermittent or persistent rub: both need the
 //                    same machinery, see the rules)
 //   multi_span       a continuous shaft or a chain of flexible bending links (structural modes

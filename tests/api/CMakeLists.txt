@@ -2,6 +2,7 @@
 include(GoogleTest)
 
 add_executable(api_tests
+  automatic_choice_test.cc
   examples_test.cc
   job_json_test.cc
   result_hdf5_test.cc
