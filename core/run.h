@@ -109,8 +109,10 @@ struct RunResult {
   Divergence divergence;               // meaningful when status == diverged
   std::string integrator;              // name of the method actually used
   std::string integrator_reason;       // why (automatic: the scene's regime and the rule)
-  double resolution_error = -1.0;      // fixed step: positions with dt vs dt/2 over a few
-                                       // revolutions, units of the length scale (< 0: not checked)
+  double resolution_error = -1.0;      // fixed step: the last dt vs dt/2 check, positions after
+                                       // the checked span (automatic: one revolution on the
+                                       // attractor; a given step: 4 revolutions from the window
+                                       // start), units of the length scale (< 0: not checked)
   double speed_rpm = 0.0;
   double dt = 0.0;                     // [s] (initial step for adaptive methods)
   int steps_per_revolution = 0;

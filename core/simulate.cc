@@ -631,6 +631,7 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
       const double err =
           step_halving_error(m, kind, ws.drive, dt_nominal, spr, at, error_length_scale(m)) / spr;
       if (err <= tolerance || verifications >= kPilotIterations) {
+        r.resolution_error = std::isfinite(err) ? err * spr : -1.0;  // over the revolution
         if (k >= final_check || verifications >= kPilotIterations) {
           verified = true;
         } else {
@@ -815,7 +816,7 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
   r.dt = dt_nominal;
   r.steps_per_revolution = spr;
   // ---- resolution check of the final step: h vs h/2 over one revolution ----
-  if (r.status == RunStatus::completed && have_check && !verified) {
+  if (r.status == RunStatus::completed && have_check && !(verify && verified)) {
     const double length = error_length_scale(m);
     const double w_ref = reference_omega(m, omega, cfg.duration);
     // Several revolutions: the error of a contracting map's fixed point is the one-revolution
