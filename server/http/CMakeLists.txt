@@ -33,9 +33,9 @@ add_library(rotordem_server STATIC
 target_include_directories(rotordem_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(rotordem_server SYSTEM PRIVATE ${Boost_INCLUDE_DIRS}
   ${SQLite3_INCLUDE_DIRS})
-# Asio without the deprecated interfaces; beast::string_view is std::string_view.
-target_compile_definitions(rotordem_server PRIVATE BOOST_ASIO_NO_DEPRECATED
-  BOOST_BEAST_USE_STD_STRING_VIEW)
+# Asio without its deprecated interfaces. (beast::string_view is std::string_view in C++17 and
+# later without BOOST_BEAST_USE_STD_STRING_VIEW, which Boost 1.81 deprecates with a message.)
+target_compile_definitions(rotordem_server PRIVATE BOOST_ASIO_NO_DEPRECATED)
 # The tsan preset: Boost's spinlocks use std::atomic_thread_fence, which GCC's -Wtsan flags
 # (and -Werror would make fatal) although it is Boost's, not ours.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12)
