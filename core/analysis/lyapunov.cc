@@ -3,8 +3,41 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <utility>
 
 namespace rotordem::core::analysis {
+
+namespace {
+
+struct BlockStatistics {
+  std::vector<double> means;  // of each block
+  double spread = 0.0;          // std of the block means
+  double standard_error = 0.0;  // spread / sqrt(number of blocks)
+};
+
+// Blocks b = 0 .. num_blocks-1 of x, block b = [n b / num_blocks, n (b + 1) / num_blocks);
+// num_blocks >= 2 and <= x.size().
+BlockStatistics block_statistics(const std::vector<double>& x, std::size_t num_blocks) {
+  BlockStatistics st;
+  const std::size_t num = x.size();
+  st.means.reserve(num_blocks);
+  for (std::size_t b = 0; b < num_blocks; ++b) {
+    const std::size_t begin = num * b / num_blocks;
+    const std::size_t end = num * (b + 1) / num_blocks;
+    const double block_sum = std::accumulate(x.begin() + static_cast<std::ptrdiff_t>(begin),
+                                             x.begin() + static_cast<std::ptrdiff_t>(end), 0.0);
+    st.means.push_back(block_sum / static_cast<double>(end - begin));
+  }
+  const double blocks = static_cast<double>(num_blocks);
+  const double mean = std::accumulate(st.means.begin(), st.means.end(), 0.0) / blocks;
+  double var = 0.0;
+  for (double m : st.means) var += (m - mean) * (m - mean);
+  st.spread = std::sqrt(var / (blocks - 1.0));
+  st.standard_error = st.spread / std::sqrt(blocks);
+  return st;
+}
+
+}  // namespace
 
 LyapunovResult summarise_log_growth(const std::vector<double>& log_growth,
                                     const LyapunovOptions& options) {
@@ -26,49 +59,31 @@ LyapunovResult summarise_log_growth(const std::vector<double>& log_growth,
                 std::to_string(num) + " averaged intervals, fewer than the " +
                     std::to_string(num_blocks) + " blocks of the spread estimate");
   }
-  for (std::size_t b = 0; b < num_blocks; ++b) {
-    const std::size_t begin = num * b / num_blocks;
-    const std::size_t end = num * (b + 1) / num_blocks;
-    const double block_sum =
-        std::accumulate(log_growth.begin() + static_cast<std::ptrdiff_t>(begin),
-                        log_growth.begin() + static_cast<std::ptrdiff_t>(end), 0.0);
-    res.block_means.push_back(block_sum / static_cast<double>(end - begin));
-  }
-  const double mean_of_blocks =
-      std::accumulate(res.block_means.begin(), res.block_means.end(), 0.0) /
-      static_cast<double>(num_blocks);
-  double var = 0.0;
-  for (double m : res.block_means) var += (m - mean_of_blocks) * (m - mean_of_blocks);
-  res.spread = std::sqrt(var / static_cast<double>(num_blocks - 1));
-  res.standard_error = res.spread / std::sqrt(static_cast<double>(num_blocks));
+  BlockStatistics st = block_statistics(log_growth, num_blocks);
+  res.block_means = std::move(st.means);
+  res.spread = st.spread;
+  res.standard_error = st.standard_error;
   res.status = Status::ok;
   return res;
 }
 
-bool settled_early(const std::vector<double>& log_growth, const LyapunovOptions& options) {
-  if (!std::isfinite(options.stop_above) && !std::isfinite(options.stop_below)) return false;
+int settled_blocks(const std::vector<double>& log_growth, const LyapunovOptions& options) {
+  if (!std::isfinite(options.stop_above) && !std::isfinite(options.stop_below)) return 0;
   const std::size_t block = static_cast<std::size_t>(
       std::max(1, options.num_intervals / std::max(options.num_blocks, 2)));
   const std::size_t n = log_growth.size();
   const std::size_t blocks = n / block;
   if (n % block != 0 || blocks < static_cast<std::size_t>(std::max(options.min_blocks_to_stop, 2)) ||
       blocks >= static_cast<std::size_t>(options.num_blocks)) {
-    return false;  // mid-block, too few blocks, or the full length anyway
+    return 0;  // mid-block, too few blocks, or the full length anyway
   }
-  double sum = 0.0, sum2 = 0.0;
-  for (std::size_t b = 0; b < blocks; ++b) {
-    const double m = std::accumulate(log_growth.begin() + static_cast<std::ptrdiff_t>(b * block),
-                                     log_growth.begin() + static_cast<std::ptrdiff_t>((b + 1) * block),
-                                     0.0) /
-                     static_cast<double>(block);
-    sum += m;
-    sum2 += m * m;
-  }
-  const double nb = static_cast<double>(blocks);
-  const double mean = sum / nb;
-  const double var = std::max(0.0, (sum2 - nb * mean * mean) / (nb - 1.0));
-  const double margin = options.stop_standard_errors * std::sqrt(var / nb);
-  return mean - margin > options.stop_above || mean + margin < options.stop_below;
+  // n = blocks * block: block_statistics' blocks are exactly the completed ones.
+  const BlockStatistics st = block_statistics(log_growth, blocks);
+  const double mean = std::accumulate(log_growth.begin(), log_growth.end(), 0.0) /
+                      static_cast<double>(n);
+  const double margin = options.stop_standard_errors * st.standard_error;
+  const bool settled = mean - margin > options.stop_above || mean + margin < options.stop_below;
+  return settled ? static_cast<int>(blocks) : 0;
 }
 
 }  // namespace rotordem::core::analysis

@@ -66,9 +66,10 @@ struct LyapunovResult {
 LyapunovResult summarise_log_growth(const std::vector<double>& log_growth,
                                     const LyapunovOptions& options);
 
-// The sequential stop of LyapunovOptions: true when the completed blocks of log_growth (blocks
-// of num_intervals / num_blocks intervals) settle the exponent beyond stop_above / stop_below.
-bool settled_early(const std::vector<double>& log_growth, const LyapunovOptions& options);
+// The sequential stop of LyapunovOptions: the number of completed blocks of log_growth (blocks
+// of num_intervals / num_blocks intervals) when they settle the exponent beyond stop_above /
+// stop_below, else 0.
+int settled_blocks(const std::vector<double>& log_growth, const LyapunovOptions& options);
 
 // Generic driver. State is any copyable type; the caller supplies
 //   advance(State&)                                  one renormalisation interval,
@@ -114,11 +115,12 @@ LyapunovResult largest_lyapunov(State reference, State perturbed, Advance&& adva
     }
     if (i >= options.num_transient) log_growth.push_back(std::log(d / d0));
     rescale(perturbed, reference, d0 / d);
-    if (i >= options.num_transient && settled_early(log_growth, options)) {
-      LyapunovOptions done = options;
-      done.num_blocks = static_cast<int>(log_growth.size()) /
-                        std::max(1, options.num_intervals / options.num_blocks);
-      return summarise_log_growth(log_growth, done);
+    if (i >= options.num_transient) {
+      if (const int blocks = settled_blocks(log_growth, options); blocks > 0) {
+        LyapunovOptions done = options;
+        done.num_blocks = blocks;
+        return summarise_log_growth(log_growth, done);
+      }
     }
   }
   return summarise_log_growth(log_growth, options);
