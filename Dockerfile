@@ -6,7 +6,7 @@
 #
 # Two stages: a Debian bookworm build stage with the -dev packages (the same Debian packages as
 # scripts/install_deps.sh, without the test ones), and a bookworm-slim runtime stage with only
-# the shared libraries the binary links (HDF5 C and C++, SQLite, libstdc++; apt brings their own
+# the shared libraries the binary links (HDF5 C, C++ and high-level, SQLite, libstdc++; apt brings their own
 # dependencies). The server runs as PID 1 (exec form, no shell): it receives SIGTERM itself and
 # drains. It runs as an unprivileged user; its data (job store and result files) live in the
 # /data volume, so a new container with the same volume serves the finished jobs and re-runs the
@@ -33,7 +33,7 @@ FROM debian:bookworm-slim AS runtime
 ARG DEBIAN_FRONTEND=noninteractive
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
-      libhdf5-103-1 libhdf5-cpp-103-1 libsqlite3-0 libstdc++6 \
+      libhdf5-103-1 libhdf5-cpp-103-1 libhdf5-hl-100 libsqlite3-0 libstdc++6 \
  && rm -rf /var/lib/apt/lists/*
 RUN groupadd --system --gid 10001 rotordem \
  && useradd --system --uid 10001 --gid rotordem --home-dir /data --no-create-home \

@@ -13,6 +13,9 @@ packages=(
   libgtest-dev googletest
   python3 python3-numpy python3-h5py python3-matplotlib python3-jsonschema  # tests, plots
   curl                   # examples and server tests
+  python3-pip python3-venv python3-setuptools   # pip install ./clients/python (offline, venv)
+  python3-xarray python3-h5netcdf python3-netcdf4  # xarray opens the HDF5 files (tests, users)
+  libudunits2-0          # tests: every HDF5 `units` parses with UDUNITS-2
 )
 
 missing=()
