@@ -9,9 +9,9 @@
 #include <string_view>
 #include <utility>
 
-#include "core/job.h"
-#include "core/run.h"
-#include "core/scene.h"
+#include "core/study/job.h"
+#include "core/run/run.h"
+#include "core/model/scene.h"
 
 namespace rotordem::api {
 

@@ -17,9 +17,9 @@
 #include <vector>
 
 #include "api/load_result.h"
-#include "core/job.h"
-#include "core/run.h"
-#include "core/scene.h"
+#include "core/study/job.h"
+#include "core/run/run.h"
+#include "core/model/scene.h"
 
 namespace rotordem::api {
 

@@ -10,8 +10,8 @@
 #include <optional>
 #include <vector>
 
-#include "core/compile.h"
-#include "core/model.h"
+#include "core/model/compile.h"
+#include "core/model/model.h"
 
 namespace rotordem::api {
 

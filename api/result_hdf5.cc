@@ -34,7 +34,7 @@ using detail::write_string_dataset;
 
 constexpr int kSceneJsonIndent = 2;                 // readable in h5dump
 
-constexpr std::string_view kStateUnits = "SI per DOF: m for x/y, rad for spins (core/state.h)";
+constexpr std::string_view kStateUnits = "SI per DOF: m for x/y, rad for spins (core/model/state.h)";
 
 // An element or pair name as an HDF5 link name: '/' separates path components and a leading
 // '.' could form "." or "..", so they (and the escape character) are percent-escaped.

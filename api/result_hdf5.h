@@ -22,8 +22,8 @@
 #include <mutex>
 #include <string_view>
 
-#include "core/run.h"
-#include "core/scene.h"
+#include "core/run/run.h"
+#include "core/model/scene.h"
 
 namespace rotordem::api {
 

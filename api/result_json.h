@@ -13,7 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/run.h"
+#include "core/run/run.h"
 
 namespace rotordem::api {
 

@@ -1,6 +1,6 @@
 // Scene JSON <-> core::Scene.
 //
-// The document's field names are the struct field names of core/scene.h, enums are their
+// The document's field names are the struct field names of core/model/scene.h, enums are their
 // enumerator names, a Vec2 is a 2-array, absent optional fields take the struct defaults; the
 // schema is api/schema/scene.schema.json (generated from the same field tables, see
 // api/detail/scene_fields.h). Unknown fields are errors.
@@ -10,7 +10,7 @@
 #include <string_view>
 
 #include "api/load_result.h"
-#include "core/scene.h"
+#include "core/model/scene.h"
 
 namespace rotordem::api {
 

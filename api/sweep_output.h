@@ -9,8 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/job.h"
-#include "core/sweep.h"
+#include "core/study/job.h"
+#include "core/study/sweep.h"
 
 namespace rotordem::api {
 

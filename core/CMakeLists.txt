@@ -1,23 +1,29 @@
 # rotordem_core: the DEM engine. Depends on Eigen only (no JSON, Boost or HDF5).
+#
+# The folders follow the pipeline: model/ (scene -> compile() -> immutable Model, State,
+# Workspace, shaft meshing and reduction), forces/ (one file per interaction law and their sum),
+# run/ (integrators, one single-speed simulation, stability limits), study/ (jobs over speeds,
+# modes, Floquet), analysis/ (classification of sampled motion, its own library).
 add_subdirectory(analysis)
 
 add_library(rotordem_core STATIC
-  compile.cc
-  drive.cc
-  dynamics.cc
-  floquet.cc
-  integrators/dopri5.cc
-  integrators/integrator.cc
-  integrators/leapfrog.cc
-  integrators/rk4.cc
-  integrators/select.cc
-  modes_linear.cc
-  shaft_beam.cc
-  shaft_reduction.cc
-  simulate.cc
-  sweep.cc
-  stability.cc
-  workspace.cc
+  model/compile.cc
+  model/drive.cc
+  model/shaft_beam.cc
+  model/shaft_reduction.cc
+  model/workspace.cc
+  forces/dynamics.cc
+  run/integrators/dopri5.cc
+  run/integrators/integrator.cc
+  run/integrators/leapfrog.cc
+  run/integrators/rk4.cc
+  run/integrators/select.cc
+  run/simulate.cc
+  run/stability.cc
+  study/floquet.cc
+  study/modes.cc
+  study/modes_linear.cc
+  study/sweep.cc
 )
 target_include_directories(rotordem_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rotordem_core PUBLIC Eigen3::Eigen rotordem_analysis Threads::Threads

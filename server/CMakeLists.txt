@@ -10,7 +10,6 @@ add_executable(rotordem
   cli_simulate.cc
   cli_sweep.cc
   main.cc
-  ${PROJECT_SOURCE_DIR}/core/modes.cc  # belongs in rotordem_core's list (core/CMakeLists.txt)
 )
 target_link_libraries(rotordem PRIVATE rotordem_api rotordem_core rotordem_warnings)
 if(TARGET rotordem_server)

@@ -1,6 +1,6 @@
 // rotordem modes SCENE.json [--rpm N] [--max-modes N]: linearised natural frequencies and mode
 // shapes (lateral bending and torsion) and the span reduction of every shaft, as JSON on
-// stdout (core/modes.h says exactly what is solved).
+// stdout (core/study/modes.h says exactly what is solved).
 #include <iostream>
 #include <string>
 #include <vector>
@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "api/scene_json.h"
-#include "core/modes.h"
+#include "core/study/modes.h"
 #include "server/cli_args.h"
 #include "server/cli_commands.h"
 

@@ -13,7 +13,7 @@
 #include "api/result_hdf5.h"
 #include "api/result_json.h"
 #include "api/scene_json.h"
-#include "core/simulate.h"
+#include "core/run/simulate.h"
 #include "server/cli_args.h"
 #include "server/cli_commands.h"
 

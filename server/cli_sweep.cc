@@ -14,7 +14,7 @@
 #include "api/json_text.h"
 #include "api/scene_json.h"
 #include "api/sweep_output.h"
-#include "core/sweep.h"
+#include "core/study/sweep.h"
 #include "server/cli_args.h"
 #include "server/cli_commands.h"
 

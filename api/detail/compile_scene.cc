@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "core/compile.h"
+#include "core/model/compile.h"
 
 namespace rotordem::api::detail {
 

@@ -1,4 +1,4 @@
-// The one call into core::compile() (core/compile.h), shared by the scene and job loaders.
+// The one call into core::compile() (core/model/compile.h), shared by the scene and job loaders.
 #pragma once
 
 #include <memory>
@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "api/load_result.h"
-#include "core/scene.h"
+#include "core/model/scene.h"
 
 namespace rotordem::api::detail {
 

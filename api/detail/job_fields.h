@@ -1,5 +1,5 @@
-// Field tables of the job document (core/job.h) and of a single run's configuration
-// (core/run.h). The job's JSON form differs from core::JobDesc in two places, so it is read
+// Field tables of the job document (core/study/job.h) and of a single run's configuration
+// (core/run/run.h). The job's JSON form differs from core::JobDesc in two places, so it is read
 // into the input structs below first: the sweep (a list or a from/to/step range, expanded by
 // job_json.cc) and `numerics` (the RunConfig fields that a job does not take from `sweep`/`run`).
 #pragma once
@@ -10,8 +10,8 @@
 
 #include "api/detail/json_fields.h"
 #include "api/detail/scene_fields.h"
-#include "core/job.h"
-#include "core/run.h"
+#include "core/study/job.h"
+#include "core/run/run.h"
 
 namespace rotordem::api::detail {
 

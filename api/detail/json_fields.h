@@ -32,7 +32,7 @@
 
 #include "api/enum_names.h"
 #include "api/load_result.h"
-#include "core/scene.h"
+#include "core/model/scene.h"
 
 namespace rotordem::api::detail {
 

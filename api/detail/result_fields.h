@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "api/enum_names.h"
-#include "core/run.h"
+#include "core/run/run.h"
 
 namespace rotordem::api::detail {
 

@@ -1,4 +1,4 @@
-// Field tables of the scene document (core/scene.h): names, ranges, units, descriptions.
+// Field tables of the scene document (core/model/scene.h): names, ranges, units, descriptions.
 //
 // Shape and range checks only: a field is judged on its own here; relations between fields and
 // objects (names that must exist, a disk inside a ring, spin vs unbalance) belong to compile().
@@ -7,7 +7,7 @@
 #pragma once
 
 #include "api/detail/json_fields.h"
-#include "core/scene.h"
+#include "core/model/scene.h"
 
 namespace rotordem::api::detail {
 
@@ -386,7 +386,7 @@ struct FieldsOf<core::Scene> {
   static constexpr std::string_view kName = "Scene";
   static constexpr std::string_view kDescription =
       "A rotor system: DEM elements and their interactions (SI units; field names and "
-      "defaults as in core/scene.h)";
+      "defaults as in core/model/scene.h)";
   template <class V, class S>
   static void visit(V& v, S& s) {
     v.field("name", s.name, {.description = "Scene name", .required = true, .non_empty = true});

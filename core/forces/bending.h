@@ -9,7 +9,7 @@
 // law of the Jeffcott rotor m z'' + c z' + k z that the closed forms (physics.md §4.1) use.
 #pragma once
 
-#include "core/model.h"
+#include "core/model/model.h"
 
 namespace rotordem::core {
 

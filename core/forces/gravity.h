@@ -6,7 +6,7 @@
 
 #include <Eigen/Core>
 
-#include "core/model.h"
+#include "core/model/model.h"
 
 namespace rotordem::core {
 

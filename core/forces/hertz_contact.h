@@ -34,9 +34,9 @@
 
 #include <cmath>
 
-#include "core/model.h"
-#include "core/run.h"
-#include "core/state.h"
+#include "core/model/model.h"
+#include "core/run/run.h"
+#include "core/model/state.h"
 
 namespace rotordem::core {
 

@@ -43,7 +43,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "core/model.h"
+#include "core/model/model.h"
 
 namespace rotordem::core {
 

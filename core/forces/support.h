@@ -4,7 +4,7 @@
 // k [N/m], c [N s/m], (x_0, y_0) the element's rest position [m].
 #pragma once
 
-#include "core/model.h"
+#include "core/model/model.h"
 
 namespace rotordem::core {
 

@@ -6,7 +6,7 @@
 // form above is the same spring without round-off accumulation.
 #pragma once
 
-#include "core/model.h"
+#include "core/model/model.h"
 
 namespace rotordem::core {
 

@@ -8,7 +8,7 @@
 // the element's mass and polar inertia.
 #pragma once
 
-#include "core/model.h"
+#include "core/model/model.h"
 
 namespace rotordem::core {
 

@@ -6,7 +6,7 @@
 
 #include "api/job_json.h"
 #include "api/json_text.h"
-#include "core/sweep.h"
+#include "core/study/sweep.h"
 #include "server/http/log.h"
 #include "server/http/result_files.h"
 

@@ -14,7 +14,7 @@
 #include <utility>
 #include <vector>
 
-#include "core/compile.h"
+#include "core/model/compile.h"
 
 namespace rotordem::server {
 

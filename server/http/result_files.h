@@ -16,7 +16,7 @@
 #include <string_view>
 #include <variant>
 
-#include "core/job.h"
+#include "core/study/job.h"
 
 namespace rotordem::server {
 

@@ -9,7 +9,7 @@
 
 #include "api/job_json.h"
 #include "api/sweep_output.h"
-#include "core/sweep.h"
+#include "core/study/sweep.h"
 #include "server/http/log.h"
 #include "server/http/problem.h"
 #include "server/http/result_files.h"

@@ -1,4 +1,4 @@
-// What `integrator: automatic` picks for the bundled scenes (core/integrators/select.h), and the
+// What `integrator: automatic` picks for the bundled scenes (core/run/integrators/select.h), and the
 // reachability rules that put a scene with a contact pair into the oil-film regime: a rotor on
 // rigid links inside bearings of smaller clearance, and a rotor on stiff bending links whose
 // bounded deflection keeps it inside the case gap.
@@ -8,8 +8,8 @@
 #include <string>
 
 #include "api/scene_json.h"
-#include "core/integrators/select.h"
-#include "core/simulate.h"
+#include "core/run/integrators/select.h"
+#include "core/run/simulate.h"
 #include "tests/api/test_util.h"
 
 namespace rotordem::api {

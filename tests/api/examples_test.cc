@@ -7,7 +7,7 @@
 // with L "syntax" (the JSON text loader), "parser" (api/) or "compile" (core::compile()), and B
 // whether the JSON Schema expresses the rule too (checked by check_schema.py). Messages match
 // case-insensitively. Examples whose errors come from compile() form the separate suite
-// CompileLevelInvalidExamples: they need core/compile.cc.
+// CompileLevelInvalidExamples: they need core/model/compile.cc.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -68,7 +68,7 @@ TEST(Schema, RequiredFieldsHaveNoDefaultAndOthersHaveOne) {
       }
     }
   }
-  // Spot checks against core/scene.h.
+  // Spot checks against core/model/scene.h.
   const json element = scene_schema().at("$defs").at("Element");
   EXPECT_EQ(element.at("required"), json::array({"name", "radius"}));
   EXPECT_EQ(element.at("properties").at("poisson_ratio").at("default"), 0.3);

@@ -4,8 +4,8 @@
 
 #include <cstddef>
 
-#include "core/run.h"
-#include "core/scene.h"
+#include "core/run/run.h"
+#include "core/model/scene.h"
 
 namespace rotordem::api::testing {
 

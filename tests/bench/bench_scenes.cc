@@ -6,7 +6,7 @@
 #include <stdexcept>
 
 #include "api/scene_json.h"
-#include "core/compile.h"
+#include "core/model/compile.h"
 
 namespace rotordem::bench {
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "core/model.h"
-#include "core/scene.h"
+#include "core/model/model.h"
+#include "core/model/scene.h"
 
 namespace rotordem::bench {
 

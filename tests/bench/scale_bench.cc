@@ -10,7 +10,7 @@
 //              a fixed seal ring around the first span's mid-node (open: its pass costs the
 //              gap check only), unbalance at the first journal: 5 S + 3 elements.
 // Per scene: one leapfrog and one RK4 integration at a fixed step (half the stability
-// estimate of core/stability.h at 3000 rpm) and a warm-up; then `repeats` rounds in which every
+// estimate of core/run/stability.h at 3000 rpm) and a warm-up; then `repeats` rounds in which every
 // integration times one batch of steps (~20 ms of thread CPU time, immune to preemption on a
 // loaded machine); the median per-step time is reported. All sizes run side by side, round
 // by round, in one process. Fits: least squares t = a + b N (slope b per element) and the exponent p of
@@ -28,11 +28,11 @@
 #include <utility>
 #include <vector>
 
-#include "core/compile.h"
-#include "core/integrators/integrator.h"
-#include "core/simulate.h"
-#include "core/stability.h"
-#include "core/workspace.h"
+#include "core/model/compile.h"
+#include "core/run/integrators/integrator.h"
+#include "core/run/simulate.h"
+#include "core/run/stability.h"
+#include "core/model/workspace.h"
 
 namespace {
 

@@ -28,14 +28,14 @@
 
 #include "api/job_json.h"
 #include "core/analysis/wasserstein.h"
-#include "core/dynamics.h"
-#include "core/floquet.h"
-#include "core/integrators/integrator.h"
-#include "core/integrators/select.h"
-#include "core/simulate.h"
-#include "core/stability.h"
-#include "core/sweep.h"
-#include "core/workspace.h"
+#include "core/forces/dynamics.h"
+#include "core/study/floquet.h"
+#include "core/run/integrators/integrator.h"
+#include "core/run/integrators/select.h"
+#include "core/run/simulate.h"
+#include "core/run/stability.h"
+#include "core/study/sweep.h"
+#include "core/model/workspace.h"
 #include "tests/bench/bench_scenes.h"
 
 namespace rotordem::bench {

@@ -6,10 +6,10 @@
 #include <cstdlib>
 #include <new>
 
-#include "core/integrators/dopri5.h"
-#include "core/integrators/integrator.h"
-#include "core/simulate.h"
-#include "core/workspace.h"
+#include "core/run/integrators/dopri5.h"
+#include "core/run/integrators/integrator.h"
+#include "core/run/simulate.h"
+#include "core/model/workspace.h"
 #include "test_scenes.h"
 
 namespace {

@@ -7,7 +7,7 @@
 #include <iostream>
 #include <numbers>
 
-#include "core/simulate.h"
+#include "core/run/simulate.h"
 #include "test_scenes.h"
 
 namespace rotordem::core {

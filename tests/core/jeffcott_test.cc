@@ -7,9 +7,9 @@
 #include <numbers>
 #include <vector>
 
-#include "core/dynamics.h"
-#include "core/integrators/integrator.h"
-#include "core/simulate.h"
+#include "core/forces/dynamics.h"
+#include "core/run/integrators/integrator.h"
+#include "core/run/simulate.h"
 #include "test_scenes.h"
 
 namespace rotordem::core {

@@ -8,7 +8,7 @@
 #include <numbers>
 
 #include "core/forces/oil_film.h"
-#include "core/simulate.h"
+#include "core/run/simulate.h"
 #include "test_scenes.h"
 
 namespace rotordem::core {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <iostream>
 
-#include "core/simulate.h"
+#include "core/run/simulate.h"
 #include "test_scenes.h"
 
 namespace rotordem::core {

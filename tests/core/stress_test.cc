@@ -14,8 +14,8 @@
 #include <cmath>
 #include <string>
 
-#include "core/integrators/integrator.h"
-#include "core/simulate.h"
+#include "core/run/integrators/integrator.h"
+#include "core/run/simulate.h"
 #include "test_scenes.h"
 
 namespace rotordem::core {

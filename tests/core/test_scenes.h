@@ -7,8 +7,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "core/compile.h"
-#include "core/scene.h"
+#include "core/model/compile.h"
+#include "core/model/scene.h"
 
 namespace rotordem::core::testing {
 

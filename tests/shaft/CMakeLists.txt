@@ -1,6 +1,6 @@
 # shaft_tests: the continuous-shaft bending operator, the span reduction and the linear modes
 # against closed forms (physics.md §4.6, §4.7) and an independent FE model; multi-span shafts
-# through compiled scenes (core/compile.cc) and core/modes (README.md in this directory).
+# through compiled scenes (core/model/compile.cc) and core/study/modes (README.md in this directory).
 add_executable(shaft_tests
   multispan_compile_test.cc
   multispan_modes_test.cc
@@ -12,9 +12,6 @@ add_executable(shaft_tests
   shaft_fe_test.cc
   shaft_modes_test.cc
   shaft_statics_test.cc
-  # core/modes.cc belongs in rotordem_core's source list (core/CMakeLists.txt); until it is
-  # there, the targets that use it compile it.
-  ${PROJECT_SOURCE_DIR}/core/modes.cc
 )
 target_link_libraries(shaft_tests PRIVATE GTest::gtest_main rotordem_core rotordem_warnings)
 include(GoogleTest)

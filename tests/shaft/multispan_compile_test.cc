@@ -1,4 +1,4 @@
-// How compile() turns a ShaftDesc into DEM nodes (core/compile.cc, expand_shafts): the mesh
+// How compile() turns a ShaftDesc into DEM nodes (core/model/compile.cc, expand_shafts): the mesh
 // around stations, the generated nodes' start and spin, shafts sharing an element (hinged
 // coupling) or joined by links (flexible coupling), and the warnings an engineer needs.
 #include <algorithm>
@@ -9,8 +9,8 @@
 
 #include <gtest/gtest.h>
 
-#include "core/compile.h"
-#include "core/modes.h"
+#include "core/model/compile.h"
+#include "core/study/modes.h"
 #include "tests/shaft/multispan_scenes.h"
 
 namespace rotordem::test {

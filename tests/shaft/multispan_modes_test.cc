@@ -1,4 +1,4 @@
-// Bending natural frequencies of multi-span shafts through compiled scenes and core/modes:
+// Bending natural frequencies of multi-span shafts through compiled scenes and core/study/modes:
 // uniform 2- and 3-span beams on rigid supports converge to the continuous beam (physics.md
 // §4.7) as the DEM nodes grow; the one-mass-per-span versions are exact; oil-film journals at
 // rest are pins; spring supports match the FE model with the same springs and masses.
@@ -11,7 +11,7 @@
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
-#include "core/modes.h"
+#include "core/study/modes.h"
 #include "tests/shaft/fe_beam.h"
 #include "tests/shaft/multispan_scenes.h"
 

@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/modes.h"
+#include "core/study/modes.h"
 #include "tests/shaft/fe_beam.h"
 #include "tests/shaft/multispan_scenes.h"
 #include "tests/shaft/shaft_test_util.h"

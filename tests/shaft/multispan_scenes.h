@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "core/compile.h"
-#include "core/scene.h"
+#include "core/model/compile.h"
+#include "core/model/scene.h"
 
 namespace rotordem::test {
 

@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
-#include "core/modes.h"
-#include "core/simulate.h"
+#include "core/study/modes.h"
+#include "core/run/simulate.h"
 #include "tests/shaft/multispan_scenes.h"
 
 namespace rotordem::test {

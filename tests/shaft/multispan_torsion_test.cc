@@ -1,4 +1,4 @@
-// Torsional natural frequencies of shaft trains through compiled scenes and core/modes.
+// Torsional natural frequencies of shaft trains through compiled scenes and core/study/modes.
 //
 // Three disks J1, J2, J3 on two massless shaft segments k_i = G (pi d_i^4 / 32) / L_i, free
 // ends: J theta'' + K theta = 0 with K = [[k1, -k1, 0], [-k1, k1 + k2, -k2], [0, -k2, k2]].
@@ -19,7 +19,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/modes.h"
+#include "core/study/modes.h"
 #include "tests/shaft/multispan_scenes.h"
 
 namespace rotordem::test {

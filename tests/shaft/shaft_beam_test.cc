@@ -11,7 +11,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "core/shaft_beam.h"
+#include "core/model/shaft_beam.h"
 #include "tests/shaft/shaft_test_util.h"
 
 // Counting global allocator (Drake's LimitMalloc in miniature): every operator new in this

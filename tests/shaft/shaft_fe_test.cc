@@ -10,8 +10,8 @@
 
 #include <gtest/gtest.h>
 
-#include "core/shaft_beam.h"
-#include "core/shaft_reduction.h"
+#include "core/model/shaft_beam.h"
+#include "core/model/shaft_reduction.h"
 #include "tests/shaft/fe_beam.h"
 #include "tests/shaft/shaft_test_util.h"
 

@@ -8,8 +8,8 @@
 
 #include <gtest/gtest.h>
 
-#include "core/modes_linear.h"
-#include "core/shaft_beam.h"
+#include "core/study/modes_linear.h"
+#include "core/model/shaft_beam.h"
 #include "tests/shaft/shaft_test_util.h"
 
 namespace rotordem::test {

@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/shaft_beam.h"
+#include "core/model/shaft_beam.h"
 #include "tests/shaft/shaft_test_util.h"
 
 namespace rotordem::test {

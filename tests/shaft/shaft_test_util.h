@@ -9,7 +9,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
-#include "core/shaft_beam.h"
+#include "core/model/shaft_beam.h"
 
 namespace rotordem::test {
 

@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "api/scene_json.h"
-#include "core/floquet.h"
+#include "core/study/floquet.h"
 
 int main(int argc, char** argv) {
   if (argc < 3) {

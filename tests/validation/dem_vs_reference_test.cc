@@ -14,8 +14,8 @@
 
 #include "api/job_json.h"
 #include "api/scene_json.h"
-#include "core/floquet.h"
-#include "core/sweep.h"
+#include "core/study/floquet.h"
+#include "core/study/sweep.h"
 #include "reference/floquet.h"
 #include "reference/regime.h"
 #include "reference/rigid_rotor.h"

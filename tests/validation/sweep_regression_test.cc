@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "api/job_json.h"
-#include "core/floquet.h"
-#include "core/simulate.h"
-#include "core/sweep.h"
+#include "core/study/floquet.h"
+#include "core/run/simulate.h"
+#include "core/study/sweep.h"
 
 namespace {
 

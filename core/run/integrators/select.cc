@@ -1,0 +1,169 @@
+#include "core/run/integrators/select.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "core/run/stability.h"
+
+namespace rotordem::core {
+
+namespace {
+
+// Flexible bending links in a chain from which the scene counts as multi-span.
+constexpr int kMultiSpanLinks = 3;
+// Steps per revolution that RK4's stability alone needs beyond which a smooth scene is stiff.
+constexpr double kStiffSteps = 1000.0;
+
+// The flexible-link bound below: the pair counts as unreachable only when the journals' reach
+// plus this many times the bounded relative deflection is still inside the gap.
+constexpr double kFlexibleReachMargin = 10.0;
+// Highest harmonic of the running speed the journals' motion is taken to carry (half-frequency
+// whirl, 1X, 2X, 3X), and the largest fraction of the links' natural frequency it may reach for
+// the quasi-static bound to hold.
+constexpr double kJournalHarmonic = 3.0;
+constexpr double kQuasiStaticFraction = 0.5;
+
+// Offset of the pair's rest geometry against the bearing's: (inner - journal) - (outer - housing).
+double rest_offset(const Model& m, const ContactPair& c, const Bearing& b) {
+  const Vec2& ro = m.rest_position[c.outer];
+  const Vec2& rh = m.rest_position[b.housing];
+  const Vec2& ri = m.rest_position[c.inner];
+  const Vec2& rj = m.rest_position[b.journal];
+  return std::hypot((ri[0] - rj[0]) - (ro[0] - rh[0]), (ri[1] - rj[1]) - (ro[1] - rh[1]));
+}
+
+// The fixed-housing bearing of journal element j, or null.
+const Bearing* bearing_of_journal(const Model& m, int j) {
+  for (const Bearing& b : m.bearings) {
+    if (b.journal == j && m.dof[b.housing] < 0) return &b;
+  }
+  return nullptr;
+}
+
+// True when pair c cannot close while every oil film holds: its inner element moves with a
+// journal (same rigid body) whose bearing clearance is smaller than the pair's gap, and both
+// outer rings are fixed at the same centre.
+bool unreachable(const Model& m, const ContactPair& c) {
+  if (c.bearing >= 0) return true;  // the metal contact of a bearing: closes only if the film breaks
+  const int d = m.dof[c.inner];
+  if (d < 0 || m.dof[c.outer] >= 0) return false;
+  for (const Bearing& b : m.bearings) {
+    if (m.dof[b.journal] != d || m.dof[b.housing] >= 0) continue;
+    if (b.clearance + rest_offset(m, c, b) < c.gap) return true;
+  }
+  return false;
+}
+
+// True when pair c cannot close at drive speed omega while the films hold although its inner
+// element is a separate body: it hangs only on flexible bending links from journals in
+// fixed-housing bearings (the paper's rotor on K_E springs), well below the links' natural
+// frequency. Relative to its journals the element obeys m x'' + c x' + K x = F - m x_j'', with F
+// its unbalance and weight and |x_j''| <= reach (3 omega)^2 (the journals stay within their
+// clearance, their motion taken as harmonics up to 3X); below half the natural frequency
+// sqrt(K/m) the deflection is at most |F + m reach (3 omega)^2| / K / (1 - (3 omega)^2 m / K).
+bool unreachable_through_links(const Model& m, const ContactPair& c, double omega) {
+  const int i = c.inner;
+  if (m.dof[i] < 0 || m.dof[c.outer] >= 0 || !m.shafts.empty() || !(omega > 0.0)) return false;
+  for (const SupportSpring& sp : m.supports) {
+    if (sp.element == i) return false;
+  }
+  double k = 0.0, reach = 0.0;
+  for (const BendingLink& l : m.bending) {
+    if (l.a != i && l.b != i) continue;
+    const int j = l.a == i ? l.b : l.a;
+    const Bearing* b = bearing_of_journal(m, j);
+    if (b == nullptr || m.dof[j] < 0 || m.dof[j] == m.dof[i]) return false;
+    k += l.k;
+    reach = std::max(reach, b->clearance + rest_offset(m, c, *b));
+  }
+  if (!(k > 0.0)) return false;
+  const double mass = m.mass[i];
+  const double w_top = kJournalHarmonic * omega;
+  const double ratio2 = w_top * w_top * mass / k;  // (w_top / natural frequency)^2
+  if (!(ratio2 < kQuasiStaticFraction * kQuasiStaticFraction)) return false;
+  double force = mass * std::hypot(m.gravity[0], m.gravity[1]) + mass * reach * w_top * w_top;
+  for (const Unbalance& u : m.unbalances) {
+    if (u.element == i) force += std::fabs(u.me) * omega * omega;
+  }
+  const double deflection = force / k / (1.0 - ratio2);
+  return reach + kFlexibleReachMargin * deflection < c.gap;
+}
+
+}  // namespace
+
+const char* regime_name(SceneRegime regime) {
+  switch (regime) {
+    case SceneRegime::oil_film:
+      return "oil film";
+    case SceneRegime::rub:
+      return "rub";
+    case SceneRegime::multi_span:
+      return "multi-span";
+    case SceneRegime::structural:
+      return "structural";
+  }
+  return "";
+}
+
+SceneRegime scene_regime(const Model& m, double omega) {
+  int flexible = 0;
+  for (const BendingLink& l : m.bending) {
+    if (m.dof[l.a] >= 0 && m.dof[l.b] >= 0) ++flexible;
+  }
+  if (!m.shafts.empty() || flexible >= kMultiSpanLinks) return SceneRegime::multi_span;
+  for (const ContactPair& c : m.contacts) {
+    if (!unreachable(m, c) && !unreachable_through_links(m, c, omega)) return SceneRegime::rub;
+  }
+  return m.bearings.empty() ? SceneRegime::structural : SceneRegime::oil_film;
+}
+
+IntegratorChoice choose_integrator(const Model& m, const RunConfig& cfg, double omega) {
+  IntegratorChoice out;
+  out.regime = scene_regime(m, omega);
+  if (!(omega > 0.0)) {
+    out.kind = IntegratorKind::leapfrog;
+    out.reason = "no drive speed (contact and friction micro-tests): leapfrog at its stability step "
+                 "resolves the contact; dopri5 lets an undamped stuck tangential spring ring at the "
+                 "friction limit (tests/core/contact_test.cc, LaunchedDisk)";
+    return out;
+  }
+  if (cfg.dt > 0.0 || cfg.steps_per_revolution > 0) {
+    out.kind = IntegratorKind::leapfrog;
+    out.reason = "a fixed step was given: leapfrog (second order, one evaluation per step)";
+    return out;
+  }
+  switch (out.regime) {
+    case SceneRegime::rub:
+      out.kind = IntegratorKind::dopri5;
+      out.reason = "rub: dopri5 locates each contact onset and spends its steps in the impacts "
+                   "(4x fewer evaluations than leapfrog at equal Poincare error, intermittent rub)";
+      break;
+    case SceneRegime::oil_film:
+    case SceneRegime::multi_span:
+    case SceneRegime::structural: {
+      // Stiff (stability, not accuracy, sets the step): leapfrog has the largest stable step
+      // per evaluation (2/omega against RK4's 2.83/omega for 4 evaluations).
+      const double period = 2.0 * std::numbers::pi / omega;
+      const StepLimits rk4 = estimate_step(m, omega, 0.5, IntegratorKind::rk4);
+      const StepLimits lf = estimate_step(m, omega, 0.5, IntegratorKind::leapfrog);
+      if (std::isfinite(rk4.dt) && period / rk4.dt > kStiffSteps && lf.dt > 0.25 * rk4.dt) {
+        out.kind = IntegratorKind::leapfrog;
+        out.reason = std::string(regime_name(out.regime)) + ": stiff (RK4 would need " +
+                     std::to_string(static_cast<int>(period / rk4.dt)) +
+                     " steps/rev for stability alone): leapfrog, the largest stable step per "
+                     "evaluation, with the same h vs h/2 accuracy check";
+        break;
+      }
+      out.kind = IntegratorKind::rk4;
+      out.reason = std::string(regime_name(out.regime)) +
+                   ": smooth forces; RK4 with the fixed step that meets the tolerance (h vs h/2 "
+                   "pilot) is 4th order, and its Poincare map is exactly periodic (an adaptive "
+                   "step sequence adds noise that near a flip reads as Period-2)";
+      break;
+    }
+  }
+  return out;
+}
+
+}  // namespace rotordem::core

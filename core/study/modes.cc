@@ -1,0 +1,1102 @@
+#include "core/study/modes.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+
+#include "core/forces/oil_film.h"
+#include "core/study/modes_linear.h"
+#include "core/run/simulate.h"
+
+namespace rotordem::core {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+// Central-difference step of the film linearisation, relative to the clearance (the film
+// force is smooth inside eps < 1: truncation ~h^2, rounding ~1e-16/h, both ~1e-10 here).
+constexpr double kFilmStep = 1e-6;
+// Newton for the static equilibrium keeps every journal inside this eccentricity.
+constexpr double kMaxNewtonEccentricity = 0.98;
+constexpr int kMaxNewtonIterations = 100;
+constexpr int kMaxLineSearchHalvings = 60;
+// Converged when the residual force is this small relative to the largest static load.
+constexpr double kNewtonForceTolerance = 1e-11;
+// An eigenvalue s of the damped problem is real (an overdamped motion) when |Im s| is below
+// this fraction of |s|; it is a rigid-body motion when |s| is below this fraction of the
+// largest |s| squared-root scale (see below).
+constexpr double kRealEigenvalue = 1e-9;
+// Two stiffness matrices are "the same" (x and y problems identical) within this relative
+// difference of their largest entry.
+constexpr double kIsotropyTolerance = 1e-12;
+// A DOF's own mass (its DEM mass minus the lumped shaft share) is zero below this fraction
+// of the DEM mass: the difference of two equal sums.
+constexpr double kOwnMassRounding = 1e-12;
+// A generated torsion link is recognised by its stiffness GJ/L to this relative precision.
+constexpr double kLinkMatch = 1e-9;
+
+std::string fmt(double x, int digits = 6) {
+  std::ostringstream os;
+  os.precision(digits);
+  os << x;
+  return os.str();
+}
+
+int tdof(const Model& m, int e, int dir) { return m.dof[e] < 0 ? -1 : m.dof[e] + dir; }
+
+double element_position(const Model& m, int e, int dir, const Eigen::VectorXd& q) {
+  return m.dof[e] < 0 ? m.rest_position[e][dir] : q[m.dof[e] + dir];
+}
+
+// A linear spring s between DOF ia (or, if -1, a point held at pa) and DOF ib (pb):
+// the force on a is -s (u_a - u_b); fixed ends go into b.
+void add_spring(Eigen::MatrixXd& k, Eigen::VectorXd* b, int ia, double pa, int ib, double pb,
+                double s) {
+  if (ia >= 0) {
+    k(ia, ia) += s;
+    if (ib >= 0) {
+      k(ia, ib) -= s;
+    } else if (b) {
+      (*b)[ia] += s * pb;
+    }
+  }
+  if (ib >= 0) {
+    k(ib, ib) += s;
+    if (ia >= 0) {
+      k(ib, ia) -= s;
+    } else if (b) {
+      (*b)[ib] += s * pa;
+    }
+  }
+}
+
+// ---- the linear lateral system on the Model's translational DOFs: f = -K q - C v + b ----
+struct LateralSystem {
+  Eigen::MatrixXd k, c;
+  Eigen::VectorXd b;     // support anchors, fixed shaft nodes, bending links to fixed elements
+  Eigen::VectorXd mass;  // per DOF [kg]
+};
+
+LateralSystem lateral_system(const Model& m, bool with_shafts) {
+  const int n = m.num_translational_dof;
+  LateralSystem s{Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Zero(n, n),
+                  Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n)};
+  for (int d = 0; d < n; ++d) s.mass[d] = 1.0 / m.inv_inertia[d];
+  for (const SupportSpring& sp : m.supports) {
+    const int d = m.dof[sp.element];
+    s.k(d, d) += sp.kx;
+    s.k(d + 1, d + 1) += sp.ky;
+    s.c(d, d) += sp.cx;
+    s.c(d + 1, d + 1) += sp.cy;
+    s.b[d] += sp.kx * sp.anchor[0];
+    s.b[d + 1] += sp.ky * sp.anchor[1];
+  }
+  for (const BendingLink& l : m.bending) {
+    for (int dir = 0; dir < 2; ++dir) {
+      const int ia = tdof(m, l.a, dir), ib = tdof(m, l.b, dir);
+      if (ia >= 0 && ia == ib) continue;  // both ends in one rigid body
+      add_spring(s.k, &s.b, ia, m.rest_position[l.a][dir], ib, m.rest_position[l.b][dir], l.k);
+      add_spring(s.c, nullptr, ia, 0.0, ib, 0.0, l.c);
+    }
+  }
+  if (!with_shafts) return s;
+  for (const ShaftOperator& op : m.shafts) {
+    const Eigen::MatrixXd ks = op.beam.stiffness_matrix();
+    const int nn = static_cast<int>(op.nodes.size());
+    for (int dir = 0; dir < 2; ++dir) {
+      for (int i = 0; i < nn; ++i) {
+        const int di = tdof(m, op.nodes[i], dir);
+        if (di < 0) continue;
+        for (int j = 0; j < nn; ++j) {
+          const int dj = tdof(m, op.nodes[j], dir);
+          if (dj >= 0) {
+            s.k(di, dj) += ks(i, j);
+            s.c(di, dj) += op.beta * ks(i, j);
+          } else {
+            s.b[di] -= ks(i, j) * m.rest_position[op.nodes[j]][dir];
+          }
+        }
+      }
+    }
+  }
+  return s;
+}
+
+// Per-element elastic force of the supports, links and shafts for element displacements u
+// (one direction): what lateral_system's K and b express, element by element.
+Eigen::VectorXd element_forces(const Model& m, int dir, const Eigen::VectorXd& u) {
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(m.num_elements);
+  for (const SupportSpring& sp : m.supports) {
+    f[sp.element] -= (dir == 0 ? sp.kx : sp.ky) * (u[sp.element] - sp.anchor[dir]);
+  }
+  for (const BendingLink& l : m.bending) {
+    const double fa = -l.k * (u[l.a] - u[l.b]);
+    f[l.a] += fa;
+    f[l.b] -= fa;
+  }
+  for (const ShaftOperator& op : m.shafts) {
+    const int nn = static_cast<int>(op.nodes.size());
+    std::vector<double> w(nn), fw(nn), scratch(op.beam.scratch_size());
+    for (int k = 0; k < nn; ++k) w[k] = u[op.nodes[k]];
+    op.beam.apply(w.data(), fw.data(), scratch.data());
+    for (int k = 0; k < nn; ++k) f[op.nodes[k]] += fw[k];
+  }
+  return f;
+}
+
+// ---- constraints: oil-film journals pinned to their housings at rest ----
+struct Reduction {
+  std::vector<int> map;     // per translational DOF: reduced index, -1 when held to ground
+  std::vector<int> parity;  // per reduced index: its direction (0: x, 1: y)
+  int size = 0;
+};
+
+Reduction pin_journals(const Model& m, bool pin) {
+  const int n = m.num_translational_dof;
+  const int ground = n;
+  std::vector<int> parent(n + 1);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  if (pin) {
+    for (const Bearing& b : m.bearings) {
+      for (int dir = 0; dir < 2; ++dir) {
+        const int j = tdof(m, b.journal, dir), h = tdof(m, b.housing, dir);
+        const int rj = find(j < 0 ? ground : j), rh = find(h < 0 ? ground : h);
+        if (rj == rh) continue;
+        // The ground stays a root; otherwise the lower DOF does (deterministic).
+        if (rj == ground || (rh != ground && rj < rh)) {
+          parent[rh] = rj;
+        } else {
+          parent[rj] = rh;
+        }
+      }
+    }
+  }
+  Reduction r;
+  r.map.assign(n, -1);
+  std::map<int, int> index_of_root;
+  for (int d = 0; d < n; ++d) {
+    const int root = find(d);
+    if (root == ground) continue;
+    auto [it, inserted] = index_of_root.emplace(root, r.size);
+    if (inserted) {
+      ++r.size;
+      r.parity.push_back(d % 2);
+    }
+    r.map[d] = it->second;
+  }
+  return r;
+}
+
+Eigen::MatrixXd reduce_matrix(const Eigen::MatrixXd& a, const Reduction& r) {
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(r.size, r.size);
+  for (Eigen::Index i = 0; i < a.rows(); ++i) {
+    if (r.map[i] < 0) continue;
+    for (Eigen::Index j = 0; j < a.cols(); ++j) {
+      if (r.map[j] >= 0) out(r.map[i], r.map[j]) += a(i, j);
+    }
+  }
+  return out;
+}
+
+Eigen::VectorXd reduce_vector(const Eigen::VectorXd& a, const Reduction& r) {
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(r.size);
+  for (Eigen::Index i = 0; i < a.size(); ++i) {
+    if (r.map[i] >= 0) out[r.map[i]] += a[i];
+  }
+  return out;
+}
+
+// The reduced indices of one direction, ascending, and the inverse map.
+struct DirectionIndex {
+  std::vector<int> reduced;       // sub index -> reduced index
+  std::vector<int> sub_of;        // reduced index -> sub index (-1: other direction)
+};
+
+DirectionIndex direction_index(const Reduction& r, int dir) {
+  DirectionIndex d;
+  d.sub_of.assign(r.size, -1);
+  for (int i = 0; i < r.size; ++i) {
+    if (r.parity[i] != dir) continue;
+    d.sub_of[i] = static_cast<int>(d.reduced.size());
+    d.reduced.push_back(i);
+  }
+  return d;
+}
+
+Eigen::MatrixXd sub_matrix(const Eigen::MatrixXd& a, const std::vector<int>& idx) {
+  const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
+  Eigen::MatrixXd out(n, n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = 0; j < n; ++j) out(i, j) = a(idx[i], idx[j]);
+  }
+  return out;
+}
+
+Eigen::VectorXd sub_vector(const Eigen::VectorXd& a, const std::vector<int>& idx) {
+  Eigen::VectorXd out(static_cast<Eigen::Index>(idx.size()));
+  for (std::size_t i = 0; i < idx.size(); ++i) out[static_cast<Eigen::Index>(i)] = a[idx[i]];
+  return out;
+}
+
+// Scales a real shape so that its largest component is +1.
+Eigen::VectorXd unit_shape(Eigen::VectorXd v) {
+  Eigen::Index k = 0;
+  const double largest = v.cwiseAbs().maxCoeff(&k);
+  if (largest > 0.0) v /= v[k];
+  return v;
+}
+
+// ---- shaft geometry from the scene (the FE check's distributed mass) ----
+struct ShaftInterval {
+  double length = 0.0;            // [m]
+  double mass_per_length = 0.0;   // [kg/m]
+  double polar_per_length = 0.0;  // [kg m] rho J
+  double torsion_stiffness = 0.0; // [N m^2] G J (0 for a shaft without torsion)
+};
+
+const ShaftDesc* scene_shaft(const Scene& scene, const std::string& name) {
+  for (const ShaftDesc& sh : scene.shafts) {
+    if (sh.name == name) return &sh;
+  }
+  return nullptr;
+}
+
+std::vector<ShaftInterval> shaft_intervals(const ShaftDesc& sh, const ShaftBeam& beam) {
+  std::vector<double> bounds{0.0};
+  for (const ShaftSegmentDesc& g : sh.segments) bounds.push_back(bounds.back() + g.length);
+  const std::vector<double>& z = beam.positions();
+  std::vector<ShaftInterval> out;
+  for (std::size_t k = 0; k + 1 < z.size(); ++k) {
+    const double mid = 0.5 * (z[k] + z[k + 1]);
+    std::size_t seg = sh.segments.size() - 1;
+    for (std::size_t s = 1; s < bounds.size(); ++s) {
+      if (mid <= bounds[s]) {
+        seg = s - 1;
+        break;
+      }
+    }
+    const ShaftSegmentDesc& g = sh.segments[seg];
+    const double d2 = g.outer_diameter * g.outer_diameter - g.inner_diameter * g.inner_diameter;
+    const double d4 = std::pow(g.outer_diameter, 4) - std::pow(g.inner_diameter, 4);
+    const double polar_moment = kPi * d4 / 32.0;
+    ShaftInterval iv;
+    iv.length = z[k + 1] - z[k];
+    iv.mass_per_length = g.density * 0.25 * kPi * d2;
+    iv.polar_per_length = g.density * polar_moment;
+    iv.torsion_stiffness = sh.torsion ? g.shear_modulus * polar_moment : 0.0;
+    out.push_back(iv);
+  }
+  return out;
+}
+
+double own_part(double total, double lumped) {
+  const double own = total - lumped;
+  return own > kOwnMassRounding * total ? own : 0.0;
+}
+
+// ---- eigen-solutions ----
+
+// Frequencies [Hz] of K phi = lambda M phi (M symmetric positive semi-definite), ascending,
+// with rigid-body modes (|lambda| below the relative tolerance) at 0. DOFs without mass (a
+// massless shaft's slopes and interior nodes) are condensed out statically first.
+std::vector<double> generalized_frequencies(const Eigen::MatrixXd& k, const Eigen::MatrixXd& mass) {
+  std::vector<int> massive, massless;
+  for (Eigen::Index i = 0; i < k.rows(); ++i) {
+    (mass(i, i) > 0.0 ? massive : massless).push_back(static_cast<int>(i));
+  }
+  if (massive.empty()) return {};
+  Eigen::MatrixXd kc = sub_matrix(k, massive);
+  if (!massless.empty()) {
+    const Eigen::Index nm = static_cast<Eigen::Index>(massive.size());
+    const Eigen::Index n0 = static_cast<Eigen::Index>(massless.size());
+    Eigen::MatrixXd coupling(n0, nm);
+    for (Eigen::Index i = 0; i < n0; ++i) {
+      for (Eigen::Index j = 0; j < nm; ++j) coupling(i, j) = k(massless[i], massive[j]);
+    }
+    const Eigen::FullPivLU<Eigen::MatrixXd> lu(sub_matrix(k, massless));
+    if (!lu.isInvertible()) throw std::runtime_error("FE check: a massless part is unrestrained");
+    kc -= coupling.transpose() * lu.solve(coupling);
+    kc = 0.5 * (kc + kc.transpose()).eval();
+  }
+  const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> solver(
+      kc, sub_matrix(mass, massive), Eigen::EigenvaluesOnly | Eigen::Ax_lBx);
+  if (solver.info() != Eigen::Success) throw std::runtime_error("FE check: eigensolver failed");
+  const Eigen::VectorXd& lambda = solver.eigenvalues();
+  const double scale = lambda.cwiseAbs().maxCoeff();
+  std::vector<double> out;
+  for (Eigen::Index i = 0; i < lambda.size(); ++i) {
+    const bool zero = std::abs(lambda[i]) <= kRigidBodyTolerance * scale;
+    out.push_back(zero ? 0.0 : std::sqrt(std::max(lambda[i], 0.0)) / kTwoPi);
+  }
+  return out;
+}
+
+// Hermite beam element (w1, t1, w2, t2): stiffness EI/l^3 [...] and consistent mass mu l/420 [...].
+void hermite_element(double ei, double mu, double l, Eigen::Matrix4d* k, Eigen::Matrix4d* mass) {
+  *k << 12, 6 * l, -12, 6 * l,              //
+      6 * l, 4 * l * l, -6 * l, 2 * l * l,  //
+      -12, -6 * l, 12, -6 * l,              //
+      6 * l, 2 * l * l, -6 * l, 4 * l * l;
+  *k *= ei / (l * l * l);
+  *mass << 156, 22 * l, 54, -13 * l,           //
+      22 * l, 4 * l * l, 13 * l, -3 * l * l,   //
+      54, 13 * l, 156, -22 * l,                //
+      -13 * l, -3 * l * l, -22 * l, 4 * l * l;
+  *mass *= mu * l / 420.0;
+}
+
+void scatter(Eigen::MatrixXd& big, const Eigen::Matrix4d& e, const std::array<int, 4>& idx) {
+  for (int i = 0; i < 4; ++i) {
+    if (idx[i] < 0) continue;
+    for (int j = 0; j < 4; ++j) {
+      if (idx[j] >= 0) big(idx[i], idx[j]) += e(i, j);
+    }
+  }
+}
+
+// FE check of one undamped lateral direction: the DEM system without its shaft operators,
+// own masses only, plus Hermite elements with consistent mass for every shaft interval.
+std::vector<double> fe_lateral(const Scene& scene, const Model& m, const Reduction& red,
+                               const DirectionIndex& di, int dir) {
+  const LateralSystem base = lateral_system(m, /*with_shafts=*/false);
+  const Eigen::MatrixXd k0 = sub_matrix(reduce_matrix(base.k, red), di.reduced);
+  // Own masses: the DEM DOF masses minus the lumped shaft shares, per translational DOF.
+  Eigen::VectorXd lumped = Eigen::VectorXd::Zero(m.num_translational_dof);
+  std::vector<std::vector<ShaftInterval>> intervals;
+  for (const ShaftOperator& op : m.shafts) {
+    const ShaftDesc* sh = scene_shaft(scene, op.name);
+    if (!sh) throw std::invalid_argument("FE check: shaft \"" + op.name + "\" is not in the scene");
+    intervals.push_back(shaft_intervals(*sh, op.beam));
+    for (std::size_t k = 0; k < intervals.back().size(); ++k) {
+      const double half = 0.5 * intervals.back()[k].mass_per_length * intervals.back()[k].length;
+      for (int e : {op.nodes[k], op.nodes[k + 1]}) {
+        const int d = tdof(m, e, dir);
+        if (d >= 0) lumped[d] += half;
+      }
+    }
+  }
+  const Eigen::VectorXd total = sub_vector(reduce_vector(base.mass, red), di.reduced);
+  const Eigen::VectorXd lumped_red = sub_vector(reduce_vector(lumped, red), di.reduced);
+  // DOF count: the DEM DOFs, a slope per shaft node, (w, slope) per interior FE node.
+  const int n0 = static_cast<int>(di.reduced.size());
+  int n = n0;
+  for (std::size_t s = 0; s < m.shafts.size(); ++s) {
+    n += static_cast<int>(m.shafts[s].nodes.size()) +
+         2 * (kFeSubdivisions - 1) * static_cast<int>(intervals[s].size());
+  }
+  Eigen::MatrixXd k = Eigen::MatrixXd::Zero(n, n), mass = Eigen::MatrixXd::Zero(n, n);
+  k.topLeftCorner(n0, n0) = k0;
+  for (int i = 0; i < n0; ++i) mass(i, i) = own_part(total[i], lumped_red[i]);
+  int next = n0;
+  for (std::size_t s = 0; s < m.shafts.size(); ++s) {
+    const ShaftOperator& op = m.shafts[s];
+    const std::vector<double>& ei = op.beam.flexural_rigidity();
+    std::vector<int> node_w, node_t;
+    for (int e : op.nodes) {
+      const int d = tdof(m, e, dir);
+      const int r = d < 0 ? -1 : red.map[d];
+      node_w.push_back(r < 0 ? -1 : di.sub_of[r]);
+      node_t.push_back(next++);
+    }
+    for (std::size_t iv = 0; iv < intervals[s].size(); ++iv) {
+      const double l = intervals[s][iv].length / kFeSubdivisions;
+      Eigen::Matrix4d ke, me;
+      hermite_element(ei[iv], intervals[s][iv].mass_per_length, l, &ke, &me);
+      int w0 = node_w[iv], t0 = node_t[iv];
+      for (int sub = 0; sub < kFeSubdivisions; ++sub) {
+        int w1 = node_w[iv + 1], t1 = node_t[iv + 1];
+        if (sub + 1 < kFeSubdivisions) {
+          w1 = next++;
+          t1 = next++;
+        }
+        scatter(k, ke, {w0, t0, w1, t1});
+        scatter(mass, me, {w0, t0, w1, t1});
+        w0 = w1;
+        t0 = t1;
+      }
+    }
+  }
+  return generalized_frequencies(k, mass);
+}
+
+// ---- torsion ----
+struct TorsionSystem {
+  Eigen::MatrixXd k;
+  Eigen::VectorXd inertia;
+};
+
+TorsionSystem torsion_system(const Model& m, const std::vector<bool>& skip_link) {
+  const int nt = m.num_translational_dof;
+  const int n = m.num_dof - nt;
+  TorsionSystem s{Eigen::MatrixXd::Zero(n, n), Eigen::VectorXd::Zero(n)};
+  for (int i = 0; i < n; ++i) s.inertia[i] = 1.0 / m.inv_inertia[nt + i];
+  for (std::size_t i = 0; i < m.torsion.size(); ++i) {
+    if (!skip_link.empty() && skip_link[i]) continue;
+    const TorsionLink& l = m.torsion[i];
+    const int a = m.spin_dof[l.a] < 0 ? -1 : m.spin_dof[l.a] - nt;
+    const int b = m.spin_dof[l.b] < 0 ? -1 : m.spin_dof[l.b] - nt;
+    add_spring(s.k, nullptr, a, 0.0, b, 0.0, l.k);
+  }
+  return s;
+}
+
+// FE check of the torsional problem: the shafts' GJ/L links replaced by linear rod elements
+// with consistent polar mass, own polar inertias at the nodes.
+std::vector<double> fe_torsion(const Scene& scene, const Model& m) {
+  const int nt = m.num_translational_dof;
+  std::vector<bool> skip(m.torsion.size(), false);
+  std::vector<std::vector<ShaftInterval>> intervals;
+  Eigen::VectorXd lumped = Eigen::VectorXd::Zero(m.num_dof - nt);
+  for (const ShaftOperator& op : m.shafts) {
+    const ShaftDesc* sh = scene_shaft(scene, op.name);
+    if (!sh) throw std::invalid_argument("FE check: shaft \"" + op.name + "\" is not in the scene");
+    intervals.push_back(shaft_intervals(*sh, op.beam));
+    if (!sh->torsion) continue;
+    for (std::size_t k = 0; k < intervals.back().size(); ++k) {
+      const ShaftInterval& iv = intervals.back()[k];
+      const int a = op.nodes[k], b = op.nodes[k + 1];
+      const double kt = iv.torsion_stiffness / iv.length;
+      for (std::size_t i = 0; i < m.torsion.size(); ++i) {
+        const TorsionLink& l = m.torsion[i];
+        if (!skip[i] && l.a == a && l.b == b && std::abs(l.k - kt) <= kLinkMatch * kt) {
+          skip[i] = true;
+          break;
+        }
+      }
+      for (int e : {a, b}) {
+        if (m.spin_dof[e] >= 0) lumped[m.spin_dof[e] - nt] += 0.5 * iv.polar_per_length * iv.length;
+      }
+    }
+  }
+  const TorsionSystem base = torsion_system(m, skip);
+  const int n0 = static_cast<int>(base.inertia.size());
+  int n = n0;
+  for (std::size_t s = 0; s < m.shafts.size(); ++s) {
+    if (scene_shaft(scene, m.shafts[s].name)->torsion) {
+      n += (kFeSubdivisions - 1) * static_cast<int>(intervals[s].size());
+    }
+  }
+  Eigen::MatrixXd k = Eigen::MatrixXd::Zero(n, n), mass = Eigen::MatrixXd::Zero(n, n);
+  k.topLeftCorner(n0, n0) = base.k;
+  for (int i = 0; i < n0; ++i) mass(i, i) = own_part(base.inertia[i], lumped[i]);
+  int next = n0;
+  for (std::size_t s = 0; s < m.shafts.size(); ++s) {
+    const ShaftOperator& op = m.shafts[s];
+    if (!scene_shaft(scene, op.name)->torsion) continue;
+    for (std::size_t iv = 0; iv < intervals[s].size(); ++iv) {
+      const ShaftInterval& in = intervals[s][iv];
+      const double l = in.length / kFeSubdivisions;
+      const double ke = in.torsion_stiffness / l, me = in.polar_per_length * l / 6.0;
+      const int first = m.spin_dof[op.nodes[iv]], last = m.spin_dof[op.nodes[iv + 1]];
+      int a = first < 0 ? -1 : first - nt;
+      for (int sub = 0; sub < kFeSubdivisions; ++sub) {
+        const int b = sub + 1 < kFeSubdivisions ? next++ : (last < 0 ? -1 : last - nt);
+        add_spring(k, nullptr, a, 0.0, b, 0.0, ke);
+        if (a >= 0) mass(a, a) += 2.0 * me;
+        if (b >= 0) mass(b, b) += 2.0 * me;
+        if (a >= 0 && b >= 0) {
+          mass(a, b) += me;
+          mass(b, a) += me;
+        }
+        a = b;
+      }
+    }
+  }
+  return generalized_frequencies(k, mass);
+}
+
+// ---- oil films at speed ----
+double spin_rate_at(const Model& m, int e, double omega) {
+  return m.spin[e] == SpinMode::none ? 0.0 : omega;
+}
+
+struct FilmState {
+  double dx, dy, eps;
+};
+
+FilmState film_state(const Model& m, const Bearing& b, const Eigen::VectorXd& q) {
+  const double dx = element_position(m, b.journal, 0, q) - element_position(m, b.housing, 0, q);
+  const double dy = element_position(m, b.journal, 1, q) - element_position(m, b.housing, 1, q);
+  return {dx, dy, std::hypot(dx, dy) / b.clearance};
+}
+
+Vec2 film_force(const Model& m, const Bearing& b, double dx, double dy, double dvx, double dvy,
+                double omega) {
+  const FilmEval ev = evaluate_film(b, dx, dy, dvx, dvy, spin_rate_at(m, b.journal, omega),
+                                    spin_rate_at(m, b.housing, omega));
+  return {ev.fx, ev.fy};
+}
+
+// dF/d(dx, dy) (position = true) or dF/d(dvx, dvy) at rest, by central differences.
+Eigen::Matrix2d film_derivative(const Model& m, const Bearing& b, double dx, double dy,
+                                double omega, bool position) {
+  const double h = kFilmStep * b.clearance * (position ? 1.0 : std::max(std::abs(omega), 1.0));
+  Eigen::Matrix2d d;
+  for (int j = 0; j < 2; ++j) {
+    const double px = j == 0 ? h : 0.0, py = j == 0 ? 0.0 : h;
+    const Vec2 plus = position ? film_force(m, b, dx + px, dy + py, 0, 0, omega)
+                               : film_force(m, b, dx, dy, px, py, omega);
+    const Vec2 minus = position ? film_force(m, b, dx - px, dy - py, 0, 0, omega)
+                                : film_force(m, b, dx, dy, -px, -py, omega);
+    d(0, j) = (plus[0] - minus[0]) / (2.0 * h);
+    d(1, j) = (plus[1] - minus[1]) / (2.0 * h);
+  }
+  return d;
+}
+
+// Adds a relative 2x2 block G (force on the journal per unit journal-minus-housing motion,
+// sign: f = -G u) to a translational matrix.
+void add_relative_block(const Model& m, const Bearing& b, const Eigen::Matrix2d& g,
+                        Eigen::MatrixXd& k) {
+  for (int r = 0; r < 2; ++r) {
+    for (int c = 0; c < 2; ++c) {
+      const int jr = tdof(m, b.journal, r), jc = tdof(m, b.journal, c);
+      const int hr = tdof(m, b.housing, r), hc = tdof(m, b.housing, c);
+      if (jr >= 0 && jc >= 0) k(jr, jc) += g(r, c);
+      if (jr >= 0 && hc >= 0) k(jr, hc) -= g(r, c);
+      if (hr >= 0 && jc >= 0) k(hr, jc) -= g(r, c);
+      if (hr >= 0 && hc >= 0) k(hr, hc) += g(r, c);
+    }
+  }
+}
+
+// b - K q + film forces: the static residual force per translational DOF [N].
+Eigen::VectorXd static_residual(const Model& m, const LateralSystem& s, const Eigen::VectorXd& q,
+                                double omega, double* max_eps) {
+  Eigen::VectorXd r = s.b - s.k * q;
+  *max_eps = 0.0;
+  for (const Bearing& b : m.bearings) {
+    const FilmState st = film_state(m, b, q);
+    *max_eps = std::max(*max_eps, st.eps);
+    const Vec2 f = film_force(m, b, st.dx, st.dy, 0.0, 0.0, omega);
+    for (int dir = 0; dir < 2; ++dir) {
+      const int j = tdof(m, b.journal, dir), h = tdof(m, b.housing, dir);
+      if (j >= 0) r[j] += f[dir];
+      if (h >= 0) r[h] -= f[dir];
+    }
+  }
+  return r;
+}
+
+// The journal offset d (journal - housing) at which the film force at rest equals `target`
+// (2D Newton with a line search inside the clearance).
+Vec2 single_bearing_offset(const Model& m, const Bearing& b, const Vec2& target, double omega) {
+  const double t = std::hypot(target[0], target[1]);
+  if (t == 0.0) return {0.0, 0.0};
+  Eigen::Vector2d d(-0.5 * b.clearance * target[0] / t, -0.5 * b.clearance * target[1] / t);
+  auto res = [&](const Eigen::Vector2d& x) {
+    const Vec2 f = film_force(m, b, x[0], x[1], 0, 0, omega);
+    return Eigen::Vector2d(f[0] - target[0], f[1] - target[1]);
+  };
+  Eigen::Vector2d r = res(d);
+  for (int it = 0; it < kMaxNewtonIterations && r.norm() > kNewtonForceTolerance * t; ++it) {
+    const Eigen::Matrix2d jac = film_derivative(m, b, d[0], d[1], omega, true);
+    const Eigen::Vector2d step = jac.fullPivLu().solve(-r);
+    double alpha = 1.0;
+    for (int h = 0; h < kMaxLineSearchHalvings; ++h, alpha *= 0.5) {
+      const Eigen::Vector2d trial = d + alpha * step;
+      if (trial.norm() < kMaxNewtonEccentricity * b.clearance && res(trial).norm() < r.norm()) break;
+    }
+    d += alpha * step;
+    r = res(d);
+  }
+  return {d[0], d[1]};
+}
+
+}  // namespace
+
+LateralStatics lateral_statics(const Model& model, int direction, const Eigen::VectorXd& loads,
+                               bool with_gravity) {
+  if (direction != 0 && direction != 1) throw std::invalid_argument("direction must be 0 or 1");
+  if (loads.size() != model.num_elements) {
+    throw std::invalid_argument("lateral_statics: one load per element expected");
+  }
+  const Model& m = model;
+  LateralSystem s = lateral_system(m, true);
+  Eigen::VectorXd p = Eigen::VectorXd::Zero(m.num_translational_dof);
+  for (int e = 0; e < m.num_elements; ++e) {
+    const int d = tdof(m, e, direction);
+    if (d >= 0) p[d] += loads[e];
+  }
+  if (with_gravity) p += m.gravity_force.head(m.num_translational_dof);
+  const Reduction red = pin_journals(m, true);
+  const DirectionIndex di = direction_index(red, direction);
+  const Eigen::MatrixXd k = sub_matrix(reduce_matrix(s.k, red), di.reduced);
+  const Eigen::VectorXd rhs = sub_vector(reduce_vector(s.b + p, red), di.reduced);
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(k);
+  if (k.rows() > 0 && !lu.isInvertible()) {
+    throw std::runtime_error("lateral_statics: the system has a rigid-body motion (an element "
+                             "or shaft held by nothing)");
+  }
+  const Eigen::VectorXd w = k.rows() > 0 ? Eigen::VectorXd(lu.solve(rhs)) : Eigen::VectorXd();
+  LateralStatics out;
+  out.deflection.resize(m.num_elements);
+  for (int e = 0; e < m.num_elements; ++e) {
+    const int d = tdof(m, e, direction);
+    const int r = d < 0 ? -1 : red.map[d];
+    out.deflection[e] = r < 0 ? m.rest_position[e][direction] : w[di.sub_of[r]];
+  }
+  // Reactions: a held element (fixed, or a journal pinned to its housing) is in equilibrium
+  // under the elastic forces, its load and its constraint; a spring support is the spring.
+  const Eigen::VectorXd f = element_forces(m, direction, out.deflection);
+  Eigen::VectorXd load = loads;
+  if (with_gravity) {
+    for (int e = 0; e < m.num_elements; ++e) load[e] += m.mass[e] * m.gravity[direction];
+  }
+  out.reaction = Eigen::VectorXd::Zero(m.num_elements);
+  std::vector<bool> pinned(m.num_elements, false);
+  for (const Bearing& b : m.bearings) pinned[b.journal] = true;
+  for (int e = 0; e < m.num_elements; ++e) {
+    if (m.dof[e] < 0 || pinned[e]) out.reaction[e] = -(f[e] + load[e]);
+  }
+  for (const SupportSpring& sp : m.supports) {
+    if (!pinned[sp.element]) {
+      out.reaction[sp.element] =
+          -(direction == 0 ? sp.kx : sp.ky) * (out.deflection[sp.element] - sp.anchor[direction]);
+    }
+  }
+  return out;
+}
+
+namespace {
+
+// The pieces of analyse_modes(), in order.
+class Analysis {
+ public:
+  Analysis(const Scene& scene, const Model& m, const ModesOptions& o)
+      : scene_(scene), m_(m), o_(o), omega_(rpm_to_rad_s(o.speed_rpm)) {}
+
+  ModesReport run() {
+    if (!(o_.speed_rpm >= 0.0) || !std::isfinite(o_.speed_rpm)) {
+      throw std::invalid_argument("speed_rpm must be a finite number >= 0");
+    }
+    if (o_.max_modes < 1) throw std::invalid_argument("max_modes must be >= 1");
+    r_.speed_rpm = o_.speed_rpm;
+    list_nodes();
+    assumptions();
+    if (o_.speed_rpm > 0.0) {
+      lateral_at_speed();
+    } else {
+      lateral_at_rest();
+    }
+    torsional();
+    spans();
+    return std::move(r_);
+  }
+
+ private:
+  const Scene& scene_;
+  const Model& m_;
+  const ModesOptions& o_;
+  const double omega_;
+  ModesReport r_;
+  std::vector<int> node_of_element_;  // element -> index into r_.nodes, -1
+
+  void list_nodes() {
+    std::vector<std::string> shaft(m_.num_elements);
+    std::vector<double> position(m_.num_elements, 0.0);
+    for (const ShaftOperator& op : m_.shafts) {
+      for (std::size_t k = 0; k < op.nodes.size(); ++k) {
+        if (!shaft[op.nodes[k]].empty()) continue;  // a hinged coupling: the first shaft
+        shaft[op.nodes[k]] = op.name;
+        position[op.nodes[k]] = op.beam.positions()[k];
+      }
+    }
+    node_of_element_.assign(m_.num_elements, -1);
+    for (int e = 0; e < m_.num_elements; ++e) {
+      if (m_.dof[e] < 0 && m_.spin_dof[e] < 0 && shaft[e].empty()) continue;
+      ModeNode nd;
+      nd.element = e;
+      nd.name = m_.element_names[e];
+      nd.shaft = shaft[e];
+      nd.position = position[e];
+      if (m_.dof[e] >= 0) nd.mass = 1.0 / m_.inv_inertia[m_.dof[e]];
+      if (m_.spin_dof[e] >= 0) nd.polar_inertia = 1.0 / m_.inv_inertia[m_.spin_dof[e]];
+      node_of_element_[e] = static_cast<int>(r_.nodes.size());
+      r_.nodes.push_back(nd);
+    }
+  }
+
+  void assumptions() {
+    auto& a = r_.assumptions;
+    a.push_back("shafts: Euler-Bernoulli beams condensed exactly onto their DEM nodes (the "
+                "three-moment equations with settlement at every node); shaft mass lumped at "
+                "the nodes; no rotary inertia, hence no gyroscopic coupling");
+    a.push_back("rub contacts (and the metal contact of every bearing) are open at rest and "
+                "carry no linear stiffness");
+    if (o_.speed_rpm > 0.0) {
+      a.push_back("oil films: linearised (8 coefficients) at the static equilibrium under "
+                  "gravity at " + fmt(o_.speed_rpm) + " rpm, every spinning element at that "
+                  "speed, without unbalance");
+    } else {
+      a.push_back("oil films at rest: no stiffness without rotation, so each journal is pinned "
+                  "to its housing (use --rpm for the speed-dependent film coefficients)");
+    }
+    a.push_back("torsion: driven elements follow the drive and are clamped ends; undamped");
+    a.push_back("FE check: the same system with every shaft modelled by Hermite beam (torsion: "
+                "rod) elements with distributed consistent mass, " +
+                std::to_string(kFeSubdivisions) + " per DEM interval; it measures the DEM's "
+                "lumped-mass discretisation (undamped problems only)");
+  }
+
+  Mode real_mode(double frequency_hz, bool rigid, const std::string& direction,
+                 const Eigen::VectorXd& node_shape) {
+    Mode md;
+    md.frequency_hz = frequency_hz;
+    md.rigid_body = rigid;
+    md.direction = direction;
+    md.shape = unit_shape(node_shape);
+    return md;
+  }
+
+  void lateral_at_rest() {
+    ModeProblem& p = r_.lateral;
+    p.description = "lateral bending, undamped, at rest: oil-film journals pinned to their "
+                    "housings";
+    const LateralSystem s = lateral_system(m_, true);
+    const Reduction red = pin_journals(m_, true);
+    const Eigen::MatrixXd k = reduce_matrix(s.k, red);
+    const Eigen::VectorXd mass = reduce_vector(s.mass, red);
+    DirectionIndex di[2] = {direction_index(red, 0), direction_index(red, 1)};
+    const Eigen::MatrixXd kx = sub_matrix(k, di[0].reduced), ky = sub_matrix(k, di[1].reduced);
+    const double scale = kx.size() > 0 ? kx.cwiseAbs().maxCoeff() : 0.0;
+    const bool isotropic = kx.rows() == ky.rows() &&
+                           (kx.rows() == 0 || (kx - ky).cwiseAbs().maxCoeff() <= kIsotropyTolerance * scale);
+    struct Entry {
+      Mode mode;
+      int rank;
+    };
+    std::vector<Entry> entries;
+    p.num_dof = red.size;
+    std::vector<std::vector<double>> fe(2);
+    for (int dir = 0; dir < (isotropic ? 1 : 2); ++dir) {
+      const Eigen::MatrixXd kd = dir == 0 ? kx : ky;
+      const LinearModes lm = linear_modes(kd, sub_vector(mass, di[dir].reduced), {});
+      p.num_rigid_body += lm.num_rigid_body * (isotropic ? 2 : 1);
+      for (int i = 0; i < lm.num_modes(); ++i) {
+        Eigen::VectorXd shape = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(r_.nodes.size()));
+        for (std::size_t n = 0; n < r_.nodes.size(); ++n) {
+          const int d = tdof(m_, r_.nodes[n].element, dir);
+          const int rr = d < 0 ? -1 : red.map[d];
+          if (rr >= 0) shape[static_cast<Eigen::Index>(n)] = lm.shapes(di[dir].sub_of[rr], i);
+        }
+        entries.push_back({real_mode(lm.omega[i] / kTwoPi, lm.rigid_body[i],
+                                     isotropic ? "x=y" : (dir == 0 ? "x" : "y"), shape),
+                           i});
+      }
+      if (o_.fe_check && !m_.shafts.empty()) fe[dir] = fe_lateral(scene_, m_, red, di[dir], dir);
+    }
+    std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
+      return a.mode.frequency_hz < b.mode.frequency_hz;
+    });
+    for (Entry& e : entries) {
+      const int dir = e.mode.direction == "y" ? 1 : 0;
+      if (e.rank < static_cast<int>(fe[dir].size())) e.mode.fe_check_hz = fe[dir][e.rank];
+      if (static_cast<int>(p.modes.size()) < o_.max_modes) p.modes.push_back(std::move(e.mode));
+    }
+    p.fe_check = !o_.fe_check          ? "not requested"
+                 : m_.shafts.empty()   ? "no shaft: the DEM model is the FE model"
+                 : "mode of the same rank (ascending) in the same direction";
+    if (isotropic) {
+      p.description += "; x and y are identical problems, each frequency is a pair (x and y)";
+    }
+  }
+
+  void lateral_at_speed() {
+    ModeProblem& p = r_.lateral;
+    p.damped = true;
+    p.description = "lateral bending at " + fmt(o_.speed_rpm) +
+                    " rpm, damped: oil films linearised at the static equilibrium; x and y "
+                    "coupled; complex modes s = -zeta omega_n +- i omega_d";
+    p.fe_check = "undamped problems only";
+    LateralSystem s = lateral_system(m_, true);
+    s.b += m_.gravity_force.head(m_.num_translational_dof);
+    const Eigen::VectorXd q = equilibrium(s);
+    for (const ModeNode& nd : r_.nodes) {
+      r_.equilibrium.push_back({element_position(m_, nd.element, 0, q),
+                                element_position(m_, nd.element, 1, q)});
+    }
+    Eigen::MatrixXd k = s.k, c = s.c;
+    for (const Bearing& b : m_.bearings) {
+      const FilmState st = film_state(m_, b, q);
+      BearingLinearisation bl;
+      bl.name = b.name;
+      bl.eccentricity = st.eps;
+      bl.offset = {st.dx, st.dy};
+      bl.force = film_force(m_, b, st.dx, st.dy, 0, 0, omega_);
+      const double load_x = -bl.force[0], load_y = -bl.force[1];
+      bl.attitude_deg = (st.eps > 0.0 && std::hypot(load_x, load_y) > 0.0)
+                            ? std::atan2(load_x * st.dy - load_y * st.dx,
+                                         load_x * st.dx + load_y * st.dy) * 180.0 / kPi
+                            : 0.0;
+      bl.stiffness = -film_derivative(m_, b, st.dx, st.dy, omega_, true);
+      bl.damping = -film_derivative(m_, b, st.dx, st.dy, omega_, false);
+      add_relative_block(m_, b, bl.stiffness, k);
+      add_relative_block(m_, b, bl.damping, c);
+      r_.bearings.push_back(bl);
+    }
+    for (const ContactPair& cp : m_.contacts) {
+      if (cp.bearing >= 0) continue;
+      double dx = 0.0, dy = 0.0;
+      for (int dir = 0; dir < 2; ++dir) {
+        const double d = element_position(m_, cp.inner, dir, q) - element_position(m_, cp.outer, dir, q);
+        (dir == 0 ? dx : dy) = d;
+      }
+      if (std::hypot(dx, dy) >= cp.gap) {
+        r_.warnings.push_back("contact " + cp.name + " is closed at the static equilibrium (" +
+                              fmt(std::hypot(dx, dy) * 1e6) + " um from centre, gap " +
+                              fmt(cp.gap * 1e6) + " um); its stiffness is not in the modes");
+      }
+    }
+    damped_modes(k, c, s.mass);
+  }
+
+  // Newton on b - K q + F_film(q) = 0 from the journals-pinned solution with each journal
+  // moved to where its film alone carries the pin's reaction.
+  Eigen::VectorXd equilibrium(const LateralSystem& s) {
+    const int n = m_.num_translational_dof;
+    const Reduction red = pin_journals(m_, true);
+    const Eigen::MatrixXd kr = reduce_matrix(s.k, red);
+    const Eigen::FullPivLU<Eigen::MatrixXd> lu(kr);
+    if (kr.rows() > 0 && !lu.isInvertible()) {
+      throw std::runtime_error("no static equilibrium: with the journals pinned the system has a "
+                               "rigid-body motion (an element or shaft held by nothing)");
+    }
+    const Eigen::VectorXd qr =
+        kr.rows() > 0 ? Eigen::VectorXd(lu.solve(reduce_vector(s.b, red))) : Eigen::VectorXd();
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(n);
+    for (int d = 0; d < n; ++d) {
+      q[d] = red.map[d] >= 0 ? qr[red.map[d]] : m_.rest_position[m_.dof_element[d]][d % 2];
+    }
+    // Pinned journals on fixed housings sit at the housing centre.
+    for (const Bearing& b : m_.bearings) {
+      for (int dir = 0; dir < 2; ++dir) {
+        const int j = tdof(m_, b.journal, dir);
+        if (j >= 0 && red.map[j] < 0) q[j] = element_position(m_, b.housing, dir, q);
+      }
+    }
+    double eps = 0.0;
+    const Eigen::VectorXd r0 = s.b - s.k * q;  // the pins' reactions are -r0 at the journals
+    for (const Bearing& b : m_.bearings) {
+      const int j = m_.dof[b.journal];
+      if (j < 0) continue;
+      const Vec2 d = single_bearing_offset(m_, b, {-r0[j], -r0[j + 1]}, omega_);
+      q[j] += d[0];
+      q[j + 1] += d[1];
+    }
+    const double load_scale = std::max(s.b.cwiseAbs().maxCoeff(), 1e-30);
+    Eigen::VectorXd r = static_residual(m_, s, q, omega_, &eps);
+    int it = 0;
+    for (; it < kMaxNewtonIterations && r.cwiseAbs().maxCoeff() > kNewtonForceTolerance * load_scale;
+         ++it) {
+      Eigen::MatrixXd jac = -s.k;
+      for (const Bearing& b : m_.bearings) {
+        const FilmState st = film_state(m_, b, q);
+        add_relative_block(m_, b, film_derivative(m_, b, st.dx, st.dy, omega_, true), jac);
+      }
+      const Eigen::VectorXd step = jac.partialPivLu().solve(-r);
+      if (!step.allFinite()) break;
+      double alpha = 1.0;
+      Eigen::VectorXd trial, rt;
+      for (int h = 0; h < kMaxLineSearchHalvings; ++h, alpha *= 0.5) {
+        trial = q + alpha * step;
+        rt = static_residual(m_, s, trial, omega_, &eps);
+        if (eps < kMaxNewtonEccentricity && rt.norm() < r.norm()) break;
+      }
+      if (!(eps < kMaxNewtonEccentricity)) break;
+      q = trial;
+      r = rt;
+    }
+    if (!(r.cwiseAbs().maxCoeff() <= kNewtonForceTolerance * load_scale)) {
+      throw std::runtime_error("no static equilibrium found at " + fmt(o_.speed_rpm) +
+                               " rpm (residual " + fmt(r.cwiseAbs().maxCoeff()) + " N after " +
+                               std::to_string(it) + " Newton steps): a journal may be pushed "
+                               "beyond eps = " + fmt(kMaxNewtonEccentricity) + " by its load");
+    }
+    return q;
+  }
+
+  void damped_modes(const Eigen::MatrixXd& k, const Eigen::MatrixXd& c, const Eigen::VectorXd& mass) {
+    ModeProblem& p = r_.lateral;
+    const int n = static_cast<int>(mass.size());
+    p.num_dof = n;
+    if (n == 0) return;
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+    a.topRightCorner(n, n).setIdentity();
+    const Eigen::VectorXd inv_m = mass.cwiseInverse();
+    a.bottomLeftCorner(n, n) = -(inv_m.asDiagonal() * k);
+    a.bottomRightCorner(n, n) = -(inv_m.asDiagonal() * c);
+    const Eigen::EigenSolver<Eigen::MatrixXd> solver(a);
+    if (solver.info() != Eigen::Success) throw std::runtime_error("damped modes: eigensolver failed");
+    const Eigen::VectorXcd s = solver.eigenvalues();
+    const double scale = s.cwiseAbs().maxCoeff();
+    struct Entry {
+      Eigen::Index i;
+      double im;
+    };
+    std::vector<Entry> oscillating;
+    for (Eigen::Index i = 0; i < s.size(); ++i) {
+      const double mag = std::abs(s[i]);
+      // Rigid-body motions have s = 0 to rounding (~eps * |s|max, whose square is the
+      // eigenvalue scale of K phi = omega^2 M phi).
+      if (mag <= std::sqrt(kRigidBodyTolerance) * scale) {
+        ++p.num_rigid_body;
+      } else if (std::abs(s[i].imag()) <= kRealEigenvalue * mag) {
+        ++p.num_overdamped;
+      } else if (s[i].imag() > 0.0) {
+        oscillating.push_back({i, s[i].imag()});
+      }
+    }
+    std::sort(oscillating.begin(), oscillating.end(),
+              [](const Entry& x, const Entry& y) { return x.im < y.im; });
+    const Eigen::MatrixXcd& v = solver.eigenvectors();
+    for (const Entry& en : oscillating) {
+      if (static_cast<int>(p.modes.size()) >= o_.max_modes) break;
+      const std::complex<double> si = s[en.i];
+      Mode md;
+      md.frequency_hz = si.imag() / kTwoPi;
+      md.damping_ratio = -si.real() / std::abs(si);
+      md.stable = si.real() <= 0.0;
+      // Whirl: the modal angular momentum sum m Im(x conj(y)) against the spin (CCW, +z).
+      double momentum = 0.0;
+      for (int d = 0; d + 1 < n; d += 2) {
+        momentum += mass[d] * (v(d, en.i) * std::conj(v(d + 1, en.i))).imag();
+      }
+      md.direction = (momentum >= 0.0) == (omega_ >= 0.0) ? "forward" : "backward";
+      const Eigen::Index num_nodes = static_cast<Eigen::Index>(r_.nodes.size());
+      md.shape_x = Eigen::VectorXcd::Zero(num_nodes);
+      md.shape_y = Eigen::VectorXcd::Zero(num_nodes);
+      std::complex<double> largest = 0.0;
+      for (Eigen::Index nn = 0; nn < num_nodes; ++nn) {
+        const int d = m_.dof[r_.nodes[static_cast<std::size_t>(nn)].element];
+        if (d < 0) continue;
+        md.shape_x[nn] = v(d, en.i);
+        md.shape_y[nn] = v(d + 1, en.i);
+        for (const std::complex<double>& z : {md.shape_x[nn], md.shape_y[nn]}) {
+          if (std::abs(z) > std::abs(largest)) largest = z;
+        }
+      }
+      if (std::abs(largest) > 0.0) {
+        md.shape_x /= largest;
+        md.shape_y /= largest;
+      }
+      if (!md.stable) {
+        r_.warnings.push_back("unstable lateral mode at " + fmt(md.frequency_hz) + " Hz (" +
+                              fmt(md.frequency_hz * 60.0 / o_.speed_rpm) +
+                              " x running speed, damping ratio " + fmt(md.damping_ratio) +
+                              "): oil whirl/whip at " + fmt(o_.speed_rpm) + " rpm");
+      }
+      p.modes.push_back(std::move(md));
+    }
+  }
+
+  void torsional() {
+    ModeProblem& p = r_.torsional;
+    p.description = "torsion, undamped: free spin DOFs, driven elements clamped";
+    const TorsionSystem s = torsion_system(m_, {});
+    p.num_dof = static_cast<int>(s.inertia.size());
+    if (p.num_dof == 0) {
+      p.description += "; no free-spin element (the drive prescribes every spin)";
+      p.fe_check = "no torsional DOF";
+      return;
+    }
+    const LinearModes lm = linear_modes(s.k, s.inertia, {});
+    p.num_rigid_body = lm.num_rigid_body;
+    std::vector<double> fe;
+    bool torsional_shaft = false;
+    for (const ShaftDesc& sh : scene_.shafts) torsional_shaft |= sh.torsion;
+    if (o_.fe_check && torsional_shaft) fe = fe_torsion(scene_, m_);
+    p.fe_check = !o_.fe_check        ? "not requested"
+                 : !torsional_shaft  ? "no torsional shaft: the DEM model is the FE model"
+                 : "mode of the same rank (ascending)";
+    const int nt = m_.num_translational_dof;
+    for (int i = 0; i < lm.num_modes() && i < o_.max_modes; ++i) {
+      Eigen::VectorXd shape = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(r_.nodes.size()));
+      for (std::size_t nn = 0; nn < r_.nodes.size(); ++nn) {
+        const int d = m_.spin_dof[r_.nodes[nn].element];
+        if (d >= 0) shape[static_cast<Eigen::Index>(nn)] = lm.shapes(d - nt, i);
+      }
+      Mode md = real_mode(lm.omega[i] / kTwoPi, lm.rigid_body[i], "torsion", shape);
+      if (i < static_cast<int>(fe.size())) md.fe_check_hz = fe[static_cast<std::size_t>(i)];
+      p.modes.push_back(std::move(md));
+    }
+  }
+
+  void spans() {
+    std::vector<bool> support(m_.num_elements, false);
+    for (int e = 0; e < m_.num_elements; ++e) support[e] = m_.dof[e] < 0;
+    for (const SupportSpring& sp : m_.supports) support[sp.element] = true;
+    for (const Bearing& b : m_.bearings) support[b.journal] = true;
+    const int num_scene_elements = static_cast<int>(scene_.elements.size());
+    for (const ShaftOperator& op : m_.shafts) {
+      ShaftSpans out;
+      out.shaft = op.name;
+      const std::vector<double>& z = op.beam.positions();
+      const int nn = static_cast<int>(op.nodes.size());
+      std::vector<int> sup, loads;
+      for (int k = 0; k < nn; ++k) {
+        if (support[op.nodes[k]]) sup.push_back(k);
+      }
+      for (int k = 0; k < nn; ++k) {
+        if (!support[op.nodes[k]] && op.nodes[k] < num_scene_elements) loads.push_back(k);
+      }
+      // A span without a station gets its node nearest mid-span as load point (paper Fig. 6).
+      for (std::size_t s = 1; s < sup.size(); ++s) {
+        const int a = sup[s - 1], b = sup[s];
+        bool loaded = false;
+        for (int k : loads) loaded |= k > a && k < b;
+        if (loaded || b - a < 2) continue;
+        const double mid = 0.5 * (z[a] + z[b]);
+        int best = a + 1;
+        for (int k = a + 1; k < b; ++k) {
+          if (std::abs(z[k] - mid) < std::abs(z[best] - mid)) best = k;
+        }
+        loads.push_back(best);
+      }
+      std::sort(loads.begin(), loads.end());
+      for (int k : sup) {
+        out.support_elements.push_back(op.nodes[k]);
+        out.support_positions.push_back(z[k]);
+      }
+      for (int k : loads) {
+        out.load_elements.push_back(op.nodes[k]);
+        out.load_positions.push_back(z[k]);
+        out.load_span.push_back(static_cast<int>(
+            std::lower_bound(sup.begin(), sup.end(), k) - sup.begin()));
+      }
+      if (sup.size() < 2) {
+        out.note = "fewer than two supports (bearing journals, fixed or spring-supported "
+                   "stations): no continuous-beam reduction";
+      } else if (loads.empty()) {
+        out.note = "no load point: every node is a support";
+      } else {
+        out.note = "supports taken as rigid pins (bearing journals, fixed and spring-supported "
+                   "stations); load points: the stations between them and the node nearest "
+                   "mid-span of each span without one";
+        out.reduction = reduce_spans(op.beam, sup, loads);
+      }
+      r_.spans.push_back(std::move(out));
+    }
+  }
+};
+
+}  // namespace
+
+ModesReport analyse_modes(const Scene& scene, const Model& model, const ModesOptions& options) {
+  return Analysis(scene, model, options).run();
+}
+
+}  // namespace rotordem::core

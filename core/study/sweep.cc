@@ -1,0 +1,403 @@
+#include "core/study/sweep.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <mutex>
+#include <numbers>
+#include <thread>
+
+#include "core/analysis/poincare.h"
+#include "core/run/integrators/integrator.h"
+#include "core/run/integrators/select.h"
+#include "core/run/simulate.h"
+#include "core/run/stability.h"
+#include "core/model/workspace.h"
+
+namespace rotordem::core {
+
+namespace {
+
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+// Transient monitor: the window of Poincare points handed to analysis::converged() ...
+constexpr int kConvergenceWindow = 128;
+// ... looked at every this many revolutions (converged() clusters the window: O(window^2)).
+constexpr int kConvergenceStride = 16;
+// A window without period whose best Period-n mismatch is within this factor of the tolerance
+// is nearly periodic: a slowly converging orbit next to a flip (multiplier ~ -1), not a torus
+// or chaos. The monitor keeps it running instead of calling it stationary.
+constexpr double kNearlyPeriodicFactor = 1e3;
+// Orbit samples per revolution for the spectrum (physics.md §5.2(c): >= 8).
+constexpr int kSpectrumSamplesPerRevolution = 16;
+// Benettin settings per speed, in revolutions: shorter than physics.md's 100 + 1000 because it
+// runs only when the Poincare test alone cannot decide (see classify_speed); the block spread
+// tells whether the estimate is resolved.
+constexpr int kLyapunovTransient = 50;
+constexpr int kLyapunovIntervals = 300;
+constexpr int kLyapunovBlocks = 10;
+// From the recorded window (lyapunov_exponent): at least this many averaged intervals, else the
+// exponent is computed from the final state with kLyapunovIntervals.
+constexpr int kLyapunovMinWindowIntervals = 100;
+// Separation of the perturbed trajectory, in units of the length scale (physics.md §5.2(a)).
+constexpr double kLyapunovSeparation = 1e-9;
+// Cost model of estimate_cost: seconds per force evaluation and element, measured on the
+// 2-core CI machine class with the Adiletta rig (tests/bench/).
+constexpr double kSecondsPerElementEvaluation = 2.0e-8;
+
+int observed_element(const JobDesc& job, const Model& m) {
+  if (!job.analysis.element.empty()) return m.element_index(job.analysis.element);
+  if (!m.bearings.empty()) return m.bearings.front().journal;
+  if (!m.unbalances.empty()) return m.unbalances.front().element;
+  for (int e = 0; e < m.num_elements; ++e) {
+    if (m.dof[e] >= 0) return e;
+  }
+  return -1;
+}
+
+// Clearance of the observed element's bearing, else the smallest gap of its contacts.
+double length_scale_of(const Model& m, int e) {
+  for (const Bearing& b : m.bearings) {
+    if (b.journal == e || b.housing == e) return b.clearance;
+  }
+  double gap = 0.0;
+  for (const ContactPair& c : m.contacts) {
+    if ((c.inner == e || c.outer == e) && c.gap > 0.0) gap = gap > 0.0 ? std::min(gap, c.gap) : c.gap;
+  }
+  return gap;
+}
+
+// Poincare points of one series, nondimensional: (x/L, y/L, vx/(L w), vy/(L w)) around the
+// mean position (the absolute offset carries no information about the motion).
+Eigen::MatrixXd section_points(const PoincareSeries& p, double length, double omega) {
+  const Eigen::Index n = static_cast<Eigen::Index>(p.x.size());
+  Eigen::MatrixXd pts(n, 4);
+  const double vscale = length * std::max(omega, 1e-12);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    pts(k, 0) = p.x[k] / length;
+    pts(k, 1) = p.y[k] / length;
+    pts(k, 2) = p.vx[k] / vscale;
+    pts(k, 3) = p.vy[k] / vscale;
+  }
+  return pts;
+}
+
+SpeedResult run_speed(const JobDesc& job, const Model& m, double rpm, const State* start,
+                      const std::atomic<bool>* cancel) {
+  SpeedResult out;
+  out.speed_rpm = rpm;
+  const int obs = observed_element(job, m);
+  out.observed_element = obs >= 0 ? m.element_names[obs] : std::string();
+  double length = obs >= 0 ? length_scale_of(m, obs) : 0.0;
+  const double omega = rpm_to_rad_s(rpm);
+
+  RunConfig cfg = speed_run_config(job, rpm);
+  const bool user_orbit = std::find(cfg.outputs.orbit_elements.begin(),
+                                    cfg.outputs.orbit_elements.end(),
+                                    out.observed_element) != cfg.outputs.orbit_elements.end();
+  const bool want_spectrum = job.analysis.classify && job.analysis.spectrum && obs >= 0;
+  if (want_spectrum && cfg.outputs.orbit_elements.empty()) {
+    // Internal only: the spectrum needs the orbit; it is dropped from the result below.
+    cfg.outputs.orbit_elements = {out.observed_element};
+    cfg.outputs.orbit_samples_per_revolution = kSpectrumSamplesPerRevolution;
+  }
+  const bool observed_in_poincare =
+      std::find(cfg.outputs.poincare_elements.begin(), cfg.outputs.poincare_elements.end(),
+                out.observed_element) != cfg.outputs.poincare_elements.end();
+  // The observed element's section is always kept: it is the bifurcation-diagram data.
+  if (obs >= 0 && !observed_in_poincare) cfg.outputs.poincare_elements.push_back(out.observed_element);
+
+  RunHooks hooks;
+  hooks.cancel = cancel;
+  std::deque<Eigen::Vector4d> window;
+  int checks = 0;
+  if (job.run.transient == TransientMode::converged && obs >= 0 && omega > 0.0) {
+    hooks.max_discard_revolutions = job.run.max_transient_revolutions;
+    const double scale = length > 0.0 ? length : m.radius[obs] * 1e-3;
+    const int d = m.dof[obs];
+    analysis::PeriodOptions po;
+    po.max_period = job.analysis.max_period;
+    po.tolerance = job.run.convergence_tolerance;
+    hooks.transient_done = [&, d, scale, po](int, const State& s) {
+      if (d < 0) return true;
+      window.push_back({s.q[d] / scale, s.q[d + 1] / scale, s.v[d] / (scale * omega),
+                        s.v[d + 1] / (scale * omega)});
+      if (static_cast<int>(window.size()) > kConvergenceWindow) window.pop_front();
+      if (static_cast<int>(window.size()) < kConvergenceWindow) return false;
+      if (++checks % kConvergenceStride != 0 && checks != 1) return false;
+      Eigen::MatrixXd pts(kConvergenceWindow, 4);
+      for (int k = 0; k < kConvergenceWindow; ++k) pts.row(k) = window[k].transpose();
+      const analysis::ConvergenceCheck c = analysis::converged(pts, po);
+      if (c.verdict == analysis::ConvergenceVerdict::stationary &&
+          c.mismatch < kNearlyPeriodicFactor * po.tolerance) {
+        return false;  // nearly periodic: still converging
+      }
+      if (c.converged) out.transient_converged = true;
+      return c.converged;
+    };
+  }
+  // The Lyapunov exponent uses the window's section states as its reference trajectory.
+  cfg.outputs.section_states = job.analysis.classify && job.analysis.lyapunov && obs >= 0;
+  out.run = simulate(m, cfg, start, hooks);
+  out.transient_revolutions = omega > 0.0 ? out.run.record_start_time * omega / kTwoPi : 0.0;
+  if (start) out.transient_revolutions -= start->t * omega / kTwoPi;
+  if (job.run.transient == TransientMode::fixed) out.transient_converged = true;
+  if (!(length > 0.0) && obs >= 0) {
+    for (const ElementExtremes& x : out.run.extremes) {
+      if (x.element == out.observed_element) length = std::max(x.max_x - x.min_x, x.max_y - x.min_y);
+    }
+    if (!(length > 0.0)) length = m.radius[obs] * 1e-3;
+  }
+  out.length_scale = length;
+
+  if (job.analysis.classify && obs >= 0) {
+    analysis::ClassifyInputs in;
+    in.diverged = out.run.status == RunStatus::diverged;
+    in.divergence_reason = out.run.divergence.reason;
+    const PoincareSeries* ps = nullptr;
+    for (const PoincareSeries& p : out.run.poincare) {
+      if (p.element == out.observed_element) ps = &p;
+    }
+    Eigen::MatrixXd pts = ps ? section_points(*ps, length, omega) : Eigen::MatrixXd(0, 4);
+    std::vector<double> signal;
+    double sample_interval = 0.0;
+    for (const OrbitSeries& o : out.run.orbits) {
+      if (o.element != out.observed_element || o.t.size() < 2) continue;
+      signal.reserve(o.x.size());
+      for (double x : o.x) signal.push_back(x / length);
+      sample_interval = o.t[1] - o.t[0];
+    }
+    if (want_spectrum && !signal.empty()) {
+      in.orbit.values = signal;
+      in.orbit.sample_interval = sample_interval;
+      in.orbit.running_frequency = omega / kTwoPi;
+    }
+    analysis::ClassifyOptions opt;
+    opt.period.max_period = job.analysis.max_period;
+    opt.period.tolerance = job.run.convergence_tolerance;
+    opt.zero_one = job.analysis.zero_one_test;
+    if (job.analysis.plane == PoincarePlane::x_vx) {
+      opt.period.plane_u = 0;
+      opt.period.plane_v = 2;
+    } else if (job.analysis.plane == PoincarePlane::y_vy) {
+      opt.period.plane_u = 1;
+      opt.period.plane_v = 3;
+    }
+    out.classification = analysis::classify(pts, in, opt);
+    // The LLE costs two extra trajectories: computed only when the Poincare test does not
+    // settle the regime on its own (not a clean, converged period-1 or period-2).
+    const bool clean_low_period = out.classification.regime == "period-1" ||
+                                  out.classification.regime == "period-2";
+    const bool needs_lle = !(clean_low_period && out.classification.confidence >= 0.9 &&
+                             !out.classification.evidence.transient);
+    if (job.analysis.lyapunov && needs_lle && out.run.status == RunStatus::completed &&
+        omega > 0.0 && !(cancel && cancel->load())) {
+      in.lyapunov = lyapunov_exponent(m, out.run, omega, length, cfg.tolerance);
+      out.classification = analysis::classify(pts, in, opt);
+    }
+  }
+  out.run.section_states.clear();
+  out.run.section_states.shrink_to_fit();
+  if (want_spectrum && !user_orbit) {
+    std::erase_if(out.run.orbits, [&](const OrbitSeries& o) {
+      return std::find(job.numerics.outputs.orbit_elements.begin(),
+                       job.numerics.outputs.orbit_elements.end(),
+                       o.element) == job.numerics.outputs.orbit_elements.end();
+    });
+  }
+  return out;
+}
+
+}  // namespace
+
+// Largest Lyapunov exponent per revolution. A fixed-step RK4 run at constant speed that kept its
+// window's section states (OutputRequest::section_states) is itself the reference: only the
+// perturbed trajectory is integrated, from the window's first section, one revolution per
+// interval against the stored sections (the same discrete map: the same step on the same grid).
+// Otherwise both trajectories are integrated from the run's final state, the perturbed one
+// replaying the reference's adaptive steps.
+analysis::LyapunovResult lyapunov_exponent(const Model& m, const RunResult& run, double omega,
+                                           double length, double tolerance) {
+  const IntegratorKind kind = run.integrator == "rk4"                  ? IntegratorKind::rk4
+                              : run.integrator == "central_difference" ? IntegratorKind::central_difference
+                              : run.integrator == "dopri5"             ? IntegratorKind::dopri5
+                                                                       : IntegratorKind::leapfrog;
+  const std::vector<State>& window = run.section_states;
+  const bool from_window = kind == IntegratorKind::rk4 && !(m.drive.run_up_duration > 0.0) &&
+                           static_cast<int>(window.size()) >
+                               kLyapunovTransient + kLyapunovMinWindowIntervals;
+  RevolutionAdvancer stepper(m, kind, run.steps_per_revolution, omega, tolerance);
+  State reference = from_window ? window.front() : run.final_state;
+  stepper.prepare(reference);
+  State perturbed = reference;
+  const double vscale = length * omega;
+  // Perturb every translational coordinate equally (nondimensional).
+  for (int d = 0; d < m.num_translational_dof; ++d) {
+    perturbed.q[d] += kLyapunovSeparation * length;
+  }
+  std::size_t next_section = 1;  // from_window: the reference's next state
+  bool failed = false;
+  bool reference_turn = true;  // largest_lyapunov advances the reference, then the perturbed
+  auto advance = [&](State& s) {
+    if (reference_turn && from_window) {
+      if (next_section < window.size()) {
+        s = window[next_section++];
+      } else {
+        failed = true;
+      }
+    } else if (!stepper.advance(s, !reference_turn)) {
+      failed = true;
+    }
+    reference_turn = !reference_turn;
+  };
+  auto distance = [&](const State& a, const State& b) {
+    if (failed) return std::numeric_limits<double>::quiet_NaN();
+    double sum = 0.0;
+    for (int d = 0; d < m.num_translational_dof; ++d) {
+      const double dq = (a.q[d] - b.q[d]) / length, dv = (a.v[d] - b.v[d]) / vscale;
+      sum += dq * dq + dv * dv;
+    }
+    return std::sqrt(sum);
+  };
+  auto rescale = [](State& p, const State& r, double factor) {
+    p.q = r.q + factor * (p.q - r.q);
+    p.v = r.v + factor * (p.v - r.v);
+    if (p.v_half.size() == r.v_half.size() && r.v_half.size() > 0) {
+      p.v_half = r.v_half + factor * (p.v_half - r.v_half);
+    }
+  };
+  analysis::LyapunovOptions opt;
+  opt.initial_separation = kLyapunovSeparation;
+  opt.num_transient = kLyapunovTransient;
+  opt.num_intervals = from_window ? static_cast<int>(window.size()) - 1 - kLyapunovTransient
+                                  : kLyapunovIntervals;
+  opt.num_blocks = kLyapunovBlocks;
+  // Stop once the exponent is settled below the classifier's periodic threshold (a contracting
+  // periodic attractor). Not above the chaos threshold: on a torus next to a resonance the block
+  // means wander (5930 rpm on the rig: 0.033 +- 0.006 /rev after 120 intervals, 0.0013 after 300).
+  opt.stop_below = analysis::kPeriodicLle;
+  return analysis::largest_lyapunov(reference, perturbed, advance, distance, rescale, opt);
+}
+
+RunConfig speed_run_config(const JobDesc& job, double speed_rpm) {
+  RunConfig cfg = job.numerics;
+  cfg.speed_rpm = speed_rpm;
+  cfg.revolutions = job.run.revolutions;
+  cfg.discard_revolutions = job.run.discard_revolutions;
+  return cfg;
+}
+
+SweepResult run_sweep(const JobDesc& job, std::shared_ptr<const Model> model, int threads,
+                      const SweepHooks& hooks) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  SweepResult result;
+  const std::vector<double>& speeds = job.sweep.speeds_rpm;
+  const int total = static_cast<int>(speeds.size());
+  result.speeds.resize(speeds.size());
+  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const bool continuation = job.sweep.start == SweepStart::continuation;
+  if (continuation) {
+    threads = 1;
+    result.warnings.push_back(
+        "continuation sweep: each speed starts from the previous final state; this follows one "
+        "attractor and can hide coexisting ones (compare an up and a down sweep)");
+  }
+  threads = std::max(1, std::min(threads, total));
+  result.threads = threads;
+  std::mutex progress_mutex;
+  int done = 0;
+  auto report = [&](double rpm) {
+    if (!hooks.progress) return;
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    hooks.progress(++done, total, rpm);
+  };
+  auto cancelled = [&] { return hooks.cancel && hooks.cancel->load(); };
+
+  if (continuation) {
+    const State* start = nullptr;
+    State carry;
+    for (int k = 0; k < total && !cancelled(); ++k) {
+      result.speeds[k] = run_speed(job, *model, speeds[k], start, hooks.cancel);
+      const RunResult& r = result.speeds[k].run;
+      if (r.status == RunStatus::completed) {
+        carry = r.final_state;
+        // Restart the clock at the section phase so the unbalance angle stays continuous.
+        const double omega_next = k + 1 < total ? rpm_to_rad_s(speeds[k + 1]) : 1.0;
+        const double phase0 = job.numerics.section_phase -
+                              kTwoPi * std::floor(job.numerics.section_phase / kTwoPi);
+        carry.t = omega_next > 0.0 ? phase0 / omega_next : 0.0;
+        carry.step = 0;
+        start = &carry;
+      } else {
+        start = nullptr;
+        result.warnings.push_back("speed " + std::to_string(speeds[k]) +
+                                  " rpm did not complete: the next speed starts cold");
+      }
+      report(speeds[k]);
+    }
+  } else {
+    std::atomic<int> next{0};
+    auto worker = [&] {
+      for (int k = next++; k < total; k = next++) {
+        if (cancelled()) break;
+        result.speeds[k] = run_speed(job, *model, speeds[k], nullptr, hooks.cancel);
+        report(speeds[k]);
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int i = 1; i < threads; ++i) pool.emplace_back(worker);
+    worker();
+    for (std::thread& t : pool) t.join();
+  }
+  result.cancelled = cancelled();
+  if (result.cancelled) {
+    std::erase_if(result.speeds, [](const SpeedResult& s) { return s.run.steps == 0; });
+  }
+  result.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return result;
+}
+
+JobCost estimate_cost(const JobDesc& job, const Model& model) {
+  JobCost cost;
+  cost.speeds = static_cast<int>(job.sweep.speeds_rpm.size());
+  const double transient = job.run.transient == TransientMode::converged
+                               ? std::max(job.run.max_transient_revolutions, job.run.discard_revolutions)
+                               : job.run.discard_revolutions;
+  const double lle = job.analysis.lyapunov ? 2.0 * (kLyapunovTransient + kLyapunovIntervals) : 0.0;
+  const double safety = job.numerics.safety_factor > 0.0 ? job.numerics.safety_factor : 0.5;
+  const OutputRequest& out = job.numerics.outputs;
+  for (double rpm : job.sweep.speeds_rpm) {
+    const double omega = rpm_to_rad_s(rpm);
+    double spr = job.numerics.steps_per_revolution;
+    if (spr <= 0 && job.numerics.dt > 0 && omega > 0) spr = std::round(kTwoPi / omega / job.numerics.dt);
+    if (spr <= 0 && omega > 0) {
+      const StepLimits lim = estimate_step(model, omega, safety);
+      spr = std::max<double>(job.numerics.min_steps_per_revolution,
+                             std::isfinite(lim.dt) ? std::ceil(kTwoPi / omega / lim.dt) : 0.0);
+    }
+    const double revs = transient + job.run.revolutions + lle;
+    const RunConfig cfg = speed_run_config(job, rpm);
+    const IntegratorKind kind = cfg.integrator == IntegratorKind::automatic
+                                    ? choose_integrator(model, cfg, omega).kind
+                                    : cfg.integrator;
+    // Force evaluations per step: RK4 4, Dormand-Prince 6 (FSAL), the leapfrog family 1.
+    const double evals = kind == IntegratorKind::rk4 ? 4.0 : kind == IntegratorKind::dopri5 ? 6.0 : 1.0;
+    cost.revolutions += revs;
+    cost.steps += revs * spr;
+    cost.force_evaluations += revs * spr * evals;
+    const double per_rev_orbit =
+        out.orbit_samples_per_revolution > 0 ? out.orbit_samples_per_revolution
+                                             : spr / std::max(1, out.orbit_decimation);
+    cost.output_points += job.run.revolutions *
+                          (static_cast<double>(out.orbit_elements.size()) * 7.0 * per_rev_orbit +
+                           static_cast<double>(out.poincare_elements.size()) * 5.0 +
+                           (out.contact_forces ? 5.0 * static_cast<double>(model.contacts.size()) * per_rev_orbit : 0.0) +
+                           (out.bearing_forces ? 4.0 * static_cast<double>(model.bearings.size()) * per_rev_orbit : 0.0));
+  }
+  cost.estimated_seconds =
+      cost.force_evaluations * kSecondsPerElementEvaluation * std::max(1, model.num_elements);
+  return cost;
+}
+
+}  // namespace rotordem::core
