@@ -36,7 +36,7 @@ constexpr int kSceneJsonIndent = 2;                 // readable in h5dump
 
 // q, v and v_half mix lengths and angles, so they carry no single `units` attribute.
 constexpr std::string_view kStateComment =
-    "mixed units, per generalized coordinate (core/state.h): m for the x, y of translating "
+    "mixed units, per generalized coordinate (core/model/state.h): m for the x, y of translating "
     "elements, rad for spin angles (v, v_half: m/s and rad/s)";
 
 // An element or pair name as an HDF5 link name: '/' separates path components and a leading
