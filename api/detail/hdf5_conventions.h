@@ -198,7 +198,7 @@ inline const std::vector<LongName>& run_long_names() {
       {"max_x", "largest x coordinate of the element centre"},
       {"min_y", "smallest y coordinate of the element centre"},
       {"max_y", "largest y coordinate of the element centre"},
-      {"q", "generalized coordinates at the end of the run (core/state.h order)"},
+      {"q", "generalized coordinates at the end of the run (core/model/state.h order)"},
       {"v", "generalized velocities at the end of the run"},
       {"v_half", "half-step velocities v(t - dt/2) at the end of the run (leapfrog family)"},
       {"contact_tangential_force", "tangential spring force of each contact pair at the end"},
@@ -287,7 +287,7 @@ inline void annotate_run_group(H5::Group& run) {
       return state.nameExists(name) ? length_1d(state.openDataSet(name)) : hsize_t{0};
     };
     write_index_scale(state, "dof", n_of("q"),
-                      "index of the generalized coordinate (core/state.h: x, y per translating "
+                      "index of the generalized coordinate (core/model/state.h: x, y per translating "
                       "element, then spin angles)",
                       {"q", "v", "v_half"});
     write_index_scale(state, "contact_pair", n_of("contact_tangential_force"),

@@ -7,7 +7,7 @@
 
 #include "api/result_hdf5.h"
 #include "api/sweep_output.h"
-#include "core/sweep.h"
+#include "core/study/sweep.h"
 #include "tests/api/synthetic_result.h"
 
 namespace {
