@@ -59,4 +59,11 @@ if(ROTORDEM_TEST_PYTHON)
     set_tests_properties(api_hdf5_${_mode} PROPERTIES FIXTURES_REQUIRED api_h5_sample
       SKIP_RETURN_CODE 77 LABELS unit)
   endforeach()
+
+  # clients/plot_sweep.py on the synthetic sweep (HDF5 and JSON) and on wrong inputs.
+  add_test(NAME plot_sweep
+    COMMAND ${ROTORDEM_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_plot_sweep.py
+            ${PROJECT_SOURCE_DIR}/clients/plot_sweep.py ${_rotordem_h5_sweep_sample})
+  set_tests_properties(plot_sweep PROPERTIES FIXTURES_REQUIRED api_h5_sample
+    SKIP_RETURN_CODE 77 TIMEOUT 180 LABELS unit)
 endif()
