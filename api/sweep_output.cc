@@ -164,6 +164,8 @@ void write_sweep_group(H5::Group& root, const core::JobDesc& job, const core::Sw
 
 }  // namespace
 
+nlohmann::json speed_summary_json(const core::SpeedResult& speed) { return speed_json(speed); }
+
 nlohmann::json sweep_summary_json(const core::JobDesc& job, const core::SweepResult& result) {
   nlohmann::json speeds = nlohmann::json::array();
   for (const core::SpeedResult& s : result.speeds) speeds.push_back(speed_json(s));
