@@ -31,10 +31,11 @@ import numpy as np  # noqa: E402
 
 PLANES = {"x_y": ("x", "y"), "x_vx": ("x", "vx"), "y_vy": ("y", "vy")}
 HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
-# Period-N gets the N-th colour and marker (cycling), the other regimes their own.
-PERIOD_STYLES = [("tab:blue", "o"), ("tab:orange", "s"), ("tab:purple", "^"),
-                 ("tab:brown", "D"), ("tab:pink", "v"), ("tab:olive", "P"),
-                 ("tab:cyan", "X"), ("navy", "*")]
+# Period-N gets its own colour and marker: 8 colours, and the marker moves on with every
+# round of colours, so the first 64 periods all differ.
+PERIOD_COLOURS = ["tab:blue", "tab:orange", "tab:purple", "tab:brown", "tab:pink", "tab:olive",
+                  "tab:cyan", "navy"]
+PERIOD_MARKERS = ["o", "s", "^", "D", "v", "P", "X", "*"]
 REGIME_STYLES = {"quasi-periodic": ("tab:green", "."), "chaotic": ("tab:red", "."),
                  "diverged": ("black", "x"), "": ("tab:gray", "+")}
 MIN_SPAN = 0.02  # [C] smallest axis span: a fixed point's 1e-14 scatter is not zoomed onto
@@ -51,7 +52,10 @@ def text(value):
 def style(regime, period):
     """(colour, marker, legend label) of a speed."""
     if regime.startswith("period-") and period > 0:
-        colour, marker = PERIOD_STYLES[(period - 1) % len(PERIOD_STYLES)]
+        i = period - 1
+        n = len(PERIOD_COLOURS)
+        colour = PERIOD_COLOURS[i % n]
+        marker = PERIOD_MARKERS[(i + i // n) % len(PERIOD_MARKERS)]
         return colour, marker, f"period-{period}"
     colour, marker = REGIME_STYLES.get(regime, REGIME_STYLES[""])
     return colour, marker, regime or "unclassified"

@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -26,9 +27,8 @@ namespace rotordem::api::detail {
 
 // The frame every x/y (position, velocity, force component) of a result is given in.
 inline constexpr std::string_view kReferenceFrame =
-    "inertial (non-rotating) frame of the scene: x, y in the plane normal to the shaft axis, "
-    "origin and axes as in the scene (initial_position, gravity), positive rotation from +x "
-    "towards +y; centre coordinates are absolute, not relative to the housing";
+    "inertial (non-rotating) scene frame: x, y normal to the shaft axis, origin and axes of the "
+    "scene; absolute, not relative to the housing";
 
 // The UDUNITS-2 spelling of a unit of the writers' tables ("-" there means dimensionless).
 inline std::string udunits(std::string_view unit) {
@@ -36,6 +36,15 @@ inline std::string udunits(std::string_view unit) {
   if (unit == "rev") return "revolution";
   if (unit == "1/rev") return "revolution-1";
   return std::string(unit);
+}
+
+// A new scalar UTF-8 string attribute (the object must not have one of that name).
+inline void add_string_attribute(H5::H5Object& object, const std::string& name,
+                                 const std::string& value) {
+  H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
+  type.setCset(H5T_CSET_UTF8);
+  H5::Attribute attribute = object.createAttribute(name, type, H5::DataSpace(H5S_SCALAR));
+  attribute.write(type, value);
 }
 
 inline void replace_string_attribute(H5::H5Object& object, const std::string& name,
@@ -76,34 +85,27 @@ inline hsize_t length_1d(const H5::DataSet& dataset) {
   return n;
 }
 
-inline std::vector<std::string> child_names(const H5::Group& group, H5G_obj_t type) {
+// The names of the children of `group` of one kind (H5O_TYPE_DATASET, H5O_TYPE_GROUP), in
+// name order: one link iteration plus a basic object-info lookup per link.
+inline std::vector<std::string> child_names(const H5::Group& group, H5O_type_t type) {
   std::vector<std::string> names;
-  const hsize_t n = group.getNumObjs();
-  for (hsize_t i = 0; i < n; ++i) {
-    if (group.getObjTypeByIdx(i) == type) names.push_back(group.getObjnameByIdx(i));
+  const auto collect = [](hid_t, const char* name, const H5L_info_t*, void* out) -> herr_t {
+    static_cast<std::vector<std::string>*>(out)->emplace_back(name);
+    return 0;
+  };
+  hsize_t index = 0;
+  if (H5Literate(group.getId(), H5_INDEX_NAME, H5_ITER_INC, &index, collect, &names) < 0) {
+    throw std::runtime_error("H5Literate failed");
   }
-  return names;
-}
-
-// Makes `scale_name` the dimension scale of the group and attaches it to every other 1-D
-// dataset of the same length. Returns false when the group has no such dataset.
-inline bool attach_group_scale(H5::Group& group, const std::string& scale_name) {
-  if (!group.nameExists(scale_name)) return false;
-  H5::DataSet scale = group.openDataSet(scale_name);
-  make_dimension_scale(scale, scale_name);
-  const hsize_t n = length_1d(scale);
-  for (const std::string& name : child_names(group, H5G_DATASET)) {
-    if (name == scale_name) continue;
-    H5::DataSet dataset = group.openDataSet(name);
-    if (length_1d(dataset) == n) attach_dimension_scale(dataset, scale, name);
+  std::vector<std::string> kept;
+  for (const std::string& name : names) {
+    H5O_info_t info;
+    if (H5Oget_info_by_name2(group.getId(), name.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT) < 0) {
+      throw std::runtime_error("H5Oget_info_by_name failed for " + name);
+    }
+    if (info.type == type) kept.push_back(name);
   }
-  return true;
-}
-
-// A dataset that is its own dimension (a netCDF coordinate variable), e.g. a list of names.
-inline void make_own_dimension(H5::Group& group, const std::string& name) {
-  H5::DataSet dataset = group.openDataSet(name);
-  make_dimension_scale(dataset, name);
+  return kept;
 }
 
 // An index dataset 0 .. n-1 as the dimension scale `name` of the datasets `attached`.
@@ -115,8 +117,8 @@ inline void write_index_scale(H5::Group& group, const std::string& name, hsize_t
   const hsize_t dims[1] = {n};
   H5::DataSet scale = group.createDataSet(name, H5::PredType::STD_I64LE, H5::DataSpace(1, dims));
   if (n > 0) scale.write(index.data(), H5::PredType::NATIVE_INT64);
-  replace_string_attribute(scale, "units", "1");
-  set_long_name(scale, long_name);
+  add_string_attribute(scale, "units", "1");
+  add_string_attribute(scale, "long_name", long_name);
   make_dimension_scale(scale, name);
   for (const std::string& a : attached) {
     if (!group.nameExists(a)) continue;
@@ -228,38 +230,60 @@ inline const std::vector<LongName>& sweep_long_names() {
   return table;
 }
 
-inline void set_long_names(H5::Group& group, const std::vector<LongName>& table,
-                           std::string_view subject) {
-  for (const std::string& name : child_names(group, H5G_DATASET)) {
-    H5::DataSet dataset = group.openDataSet(name);
-    if (dataset.attrExists("long_name")) continue;  // e.g. an index scale written here
-    set_long_name(dataset, long_name_of(table, name, subject));
-  }
-}
-
 inline bool is_xy_column(std::string_view name) {
   return name == "x" || name == "y" || name == "vx" || name == "vy" || name == "force_x" ||
          name == "force_y";
 }
 
-inline void set_reference_frame(H5::Group& group) {
-  bool any = false;
-  for (const std::string& name : child_names(group, H5G_DATASET)) {
-    if (!is_xy_column(name)) continue;
-    H5::DataSet dataset = group.openDataSet(name);
-    replace_string_attribute(dataset, "reference_frame", std::string(kReferenceFrame));
-    any = true;
+// What annotate_datasets() adds to the datasets of one group.
+struct GroupAnnotation {
+  const std::vector<LongName>* long_names = nullptr;
+  std::string subject;                 // element or pair name for "{}"
+  std::string scale;                   // dataset made the group's dimension scale ("": none)
+  std::vector<std::string> own_scale;  // datasets that are their own dimension
+  bool reference_frame = false;        // x/y columns (and the group) state the frame
+};
+
+// One pass over the group's datasets (each opened once): long_name (unless it has one:
+// the index scales), reference_frame on x/y columns, the dimension scale attached to every
+// other 1-D dataset of its length.
+inline void annotate_datasets(H5::Group& group, const GroupAnnotation& a,
+                              const std::vector<std::string>& has_long_name = {}) {
+  const std::vector<std::string> names = child_names(group, H5O_TYPE_DATASET);
+  const auto contains = [](const std::vector<std::string>& list, const std::string& x) {
+    return std::find(list.begin(), list.end(), x) != list.end();
+  };
+  std::optional<H5::DataSet> scale;
+  hsize_t scale_length = 0;
+  if (!a.scale.empty() && contains(names, a.scale)) {
+    scale = group.openDataSet(a.scale);
+    make_dimension_scale(*scale, a.scale);
+    scale_length = length_1d(*scale);
   }
-  if (any) replace_string_attribute(group, "reference_frame", std::string(kReferenceFrame));
+  bool any_xy = false;
+  for (const std::string& name : names) {
+    H5::DataSet dataset = name == a.scale && scale ? *scale : group.openDataSet(name);
+    if (!contains(has_long_name, name)) {
+      add_string_attribute(dataset, "long_name", long_name_of(*a.long_names, name, a.subject));
+    }
+    if (a.reference_frame && is_xy_column(name)) {
+      add_string_attribute(dataset, "reference_frame", std::string(kReferenceFrame));
+      any_xy = true;
+    }
+    if (contains(a.own_scale, name)) {
+      make_dimension_scale(dataset, name);
+    } else if (scale && name != a.scale && length_1d(dataset) == scale_length) {
+      attach_dimension_scale(dataset, *scale, name);
+    }
+  }
+  if (any_xy) add_string_attribute(group, "reference_frame", std::string(kReferenceFrame));
 }
 
 // orbit/<element>, poincare/<element>, contacts/<pair>, bearings/<pair>: `t` is the dimension.
 inline void annotate_series_groups(H5::Group& parent, const std::vector<LongName>& table) {
-  for (const std::string& name : child_names(parent, H5G_GROUP)) {
+  for (const std::string& name : child_names(parent, H5O_TYPE_GROUP)) {
     H5::Group series = parent.openGroup(name);
-    set_long_names(series, table, name);
-    set_reference_frame(series);
-    attach_group_scale(series, "t");
+    annotate_datasets(series, {&table, name, "t", {}, true});
   }
 }
 
@@ -274,43 +298,38 @@ inline void annotate_run_group(H5::Group& run) {
   sub("poincare", poincare_long_names());
   sub("contacts", contact_long_names());
   sub("bearings", bearing_long_names());
-  if (run.nameExists("warnings")) make_own_dimension(run, "warnings");
-  set_long_names(run, run_long_names(), "");
+  annotate_datasets(run, {&run_long_names(), "", "", {"warnings"}, false});
   if (run.nameExists("extremes")) {
     H5::Group extremes = run.openGroup("extremes");
-    set_long_names(extremes, run_long_names(), "");
-    attach_group_scale(extremes, "element");
+    annotate_datasets(extremes, {&run_long_names(), "", "element", {}, false});
   }
   if (run.nameExists("final_state")) {
     H5::Group state = run.openGroup("final_state");
     const auto n_of = [&](const char* name) {
       return state.nameExists(name) ? length_1d(state.openDataSet(name)) : hsize_t{0};
     };
-    write_index_scale(state, "dof", n_of("q"),
-                      "index of the generalized coordinate (core/model/state.h: x, y per translating "
-                      "element, then spin angles)",
+    const hsize_t num_dof = n_of("q");
+    write_index_scale(state, "dof", num_dof,
+                      "index of the generalized coordinate (core/model/state.h: x, y per "
+                      "translating element, then spin angles)",
                       {"q", "v", "v_half"});
     write_index_scale(state, "contact_pair", n_of("contact_tangential_force"),
                       "index of the model's contact pair",
                       {"contact_tangential_force", "contact_in_contact"});
-    // v_half is empty for Runge-Kutta methods: a dimension of its own (length 0).
-    if (state.nameExists("v_half") && n_of("v_half") != n_of("q")) {
-      make_own_dimension(state, "v_half");
-    }
-    set_long_names(state, run_long_names(), "");
+    // v_half is empty for Runge-Kutta methods: then a dimension of its own (length 0).
+    std::vector<std::string> own;
+    if (state.nameExists("v_half") && n_of("v_half") != num_dof) own.push_back("v_half");
+    annotate_datasets(state, {&run_long_names(), "", "", own, false}, {"dof", "contact_pair"});
   }
 }
 
 // The /sweep group and its bifurcation/ subgroup: `speed_rpm` is the dimension of both (in
 // bifurcation/ one row per Poincare point, so the speed repeats).
 inline void annotate_sweep_group(H5::Group& sweep) {
-  set_long_names(sweep, sweep_long_names(), "");
-  attach_group_scale(sweep, "speed_rpm");
+  annotate_datasets(sweep, {&sweep_long_names(), "", "speed_rpm", {}, false});
   if (sweep.nameExists("bifurcation")) {
     H5::Group b = sweep.openGroup("bifurcation");
-    set_long_names(b, sweep_long_names(), "");
-    set_reference_frame(b);
-    attach_group_scale(b, "speed_rpm");
+    annotate_datasets(b, {&sweep_long_names(), "", "speed_rpm", {}, true});
   }
 }
 
