@@ -152,7 +152,7 @@ def scaled(values, name, length, omega):
 
 
 def axis_label(name, element):
-    unit = "C ω" if name.startswith("v") else "C"
+    unit = "(C ω)" if name.startswith("v") else "C"
     return f"{name} / {unit} of {element} [1]"
 
 
@@ -177,14 +177,14 @@ def draw_section(ax, s, element, plane, clearance, legend=True):
     if orbit is not None:
         u, v = scaled(orbit[u_name], u_name, length, omega), scaled(orbit[v_name], v_name, length,
                                                                     omega)
-        ax.plot(u, v, "-", lw=0.4, color="0.65", label="orbit")
+        ax.plot(u, v, "-", lw=0.6, color="0.45", zorder=2, label="orbit")
         us.append(u)
         vs.append(v)
     sec = s.poincare.get(element)
     if sec is not None:
         u, v = scaled(sec[u_name], u_name, length, omega), scaled(sec[v_name], v_name, length,
                                                                   omega)
-        ax.plot(u, v, marker, ms=4, color=colour, ls="none",
+        ax.plot(u, v, marker, ms=4, color=colour, ls="none", zorder=3,
                 label=f"Poincaré section ({label}, {u.size} points)")
         us.append(u)
         vs.append(v)
@@ -195,7 +195,7 @@ def draw_section(ax, s, element, plane, clearance, legend=True):
     ax.grid(alpha=0.3)
     if plane == "x_y":
         angle = np.linspace(0.0, 2.0 * np.pi, 361)
-        ax.plot(np.cos(angle), np.sin(angle), "--", lw=0.8, color="tab:red",
+        ax.plot(np.cos(angle), np.sin(angle), "--", lw=0.8, color="tab:red", zorder=1,
                 label=f"clearance C = {length * 1e3:.4g} mm")
         lo, hi = finite_range(*us, *vs)
         r = max(1.05, abs(lo) * 1.05, abs(hi) * 1.05)
