@@ -14,6 +14,7 @@ packages=(
   python3 python3-numpy python3-h5py python3-matplotlib python3-jsonschema  # tests, plots
   curl                   # examples and server tests
   python3-pip python3-venv python3-setuptools   # pip install ./clients/python (offline, venv)
+  mypy                   # tests: the Python client's type hints (mypy --strict)
   python3-xarray python3-h5netcdf python3-netcdf4  # xarray opens the HDF5 files (tests, users)
   libudunits2-0          # tests: every HDF5 `units` parses with UDUNITS-2
 )

@@ -59,3 +59,11 @@ add_test(NAME client_python_install
   COMMAND ${ROTORDEM_SERVER_TEST_PYTHON} ${_rotordem_client_dir}/tests/test_install.py)
 set_tests_properties(client_python_install PROPERTIES
   ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1" TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS unit)
+# Its type hints hold (mypy --strict; skipped when Debian's mypy is missing).
+find_program(ROTORDEM_MYPY mypy)
+if(ROTORDEM_MYPY)
+  add_test(NAME client_python_types
+    COMMAND ${ROTORDEM_MYPY} --strict --ignore-missing-imports --no-incremental
+            ${_rotordem_client_dir}/rotordem)
+  set_tests_properties(client_python_types PROPERTIES TIMEOUT 300 LABELS unit)
+endif()

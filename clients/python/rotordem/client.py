@@ -339,7 +339,7 @@ class Job:
         """The result without the bulky per-point data: ``view=summary`` where the server
         advertises it in its OpenAPI document, else the full result."""
         if self.client.advertises("/v1/jobs/{id}/result", parameter="view", value="summary"):
-            return self.client.get_json(self.path + "/result", {"view": "summary"})
+            return dict(self.client.get_json(self.path + "/result", {"view": "summary"}))
         return self.result()
 
     def speeds(self, since: int = 0) -> Dict[str, Any]:

@@ -40,11 +40,11 @@ class Series:
     speed_rpm: Optional[float]
     columns: List[str]
     units: List[str]
-    data: np.ndarray
+    data: "np.ndarray[Any, np.dtype[np.float64]]"
     codes: Dict[str, List[str]] = field(default_factory=dict)
     total: int = 0
 
-    def __getitem__(self, column: str) -> np.ndarray:
+    def __getitem__(self, column: str) -> "np.ndarray[Any, np.dtype[np.float64]]":
         """The samples of one column, e.g. ``series["x"]``."""
         try:
             return self.data[:, self.columns.index(column)]
@@ -77,7 +77,7 @@ class Series:
         for i, c in enumerate(self.columns):
             if c == "t":
                 continue
-            attrs = {"units": self.units[i], "long_name": f"{c} of {self.name}"}
+            attrs: Dict[str, Any] = {"units": self.units[i], "long_name": f"{c} of {self.name}"}
             if c in self.codes:
                 attrs["flag_meanings"] = " ".join(self.codes[c])
                 attrs["flag_values"] = list(range(len(self.codes[c])))
