@@ -31,10 +31,11 @@ import numpy as np  # noqa: E402
 
 PLANES = {"x_y": ("x", "y"), "x_vx": ("x", "vx"), "y_vy": ("y", "vy")}
 HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
-# Period-N gets the N-th colour and marker (cycling), the other regimes their own.
-PERIOD_STYLES = [("tab:blue", "o"), ("tab:orange", "s"), ("tab:purple", "^"),
-                 ("tab:brown", "D"), ("tab:pink", "v"), ("tab:olive", "P"),
-                 ("tab:cyan", "X"), ("navy", "*")]
+# Period-N gets its own colour and marker: 8 colours, and the marker moves on with every
+# round of colours, so the first 64 periods all differ.
+PERIOD_COLOURS = ["tab:blue", "tab:orange", "tab:purple", "tab:brown", "tab:pink", "tab:olive",
+                  "tab:cyan", "navy"]
+PERIOD_MARKERS = ["o", "s", "^", "D", "v", "P", "X", "*"]
 REGIME_STYLES = {"quasi-periodic": ("tab:green", "."), "chaotic": ("tab:red", "."),
                  "diverged": ("black", "x"), "": ("tab:gray", "+")}
 MIN_SPAN = 0.02  # [C] smallest axis span: a fixed point's 1e-14 scatter is not zoomed onto
@@ -51,7 +52,10 @@ def text(value):
 def style(regime, period):
     """(colour, marker, legend label) of a speed."""
     if regime.startswith("period-") and period > 0:
-        colour, marker = PERIOD_STYLES[(period - 1) % len(PERIOD_STYLES)]
+        i = period - 1
+        n = len(PERIOD_COLOURS)
+        colour = PERIOD_COLOURS[i % n]
+        marker = PERIOD_MARKERS[(i + i // n) % len(PERIOD_MARKERS)]
         return colour, marker, f"period-{period}"
     colour, marker = REGIME_STYLES.get(regime, REGIME_STYLES[""])
     return colour, marker, regime or "unclassified"
@@ -148,7 +152,7 @@ def scaled(values, name, length, omega):
 
 
 def axis_label(name, element):
-    unit = "C ω" if name.startswith("v") else "C"
+    unit = "(C ω)" if name.startswith("v") else "C"
     return f"{name} / {unit} of {element} [1]"
 
 
@@ -173,14 +177,14 @@ def draw_section(ax, s, element, plane, clearance, legend=True):
     if orbit is not None:
         u, v = scaled(orbit[u_name], u_name, length, omega), scaled(orbit[v_name], v_name, length,
                                                                     omega)
-        ax.plot(u, v, "-", lw=0.4, color="0.65", label="orbit")
+        ax.plot(u, v, "-", lw=0.6, color="0.45", zorder=2, label="orbit")
         us.append(u)
         vs.append(v)
     sec = s.poincare.get(element)
     if sec is not None:
         u, v = scaled(sec[u_name], u_name, length, omega), scaled(sec[v_name], v_name, length,
                                                                   omega)
-        ax.plot(u, v, marker, ms=4, color=colour, ls="none",
+        ax.plot(u, v, marker, ms=4, color=colour, ls="none", zorder=3,
                 label=f"Poincaré section ({label}, {u.size} points)")
         us.append(u)
         vs.append(v)
@@ -191,7 +195,7 @@ def draw_section(ax, s, element, plane, clearance, legend=True):
     ax.grid(alpha=0.3)
     if plane == "x_y":
         angle = np.linspace(0.0, 2.0 * np.pi, 361)
-        ax.plot(np.cos(angle), np.sin(angle), "--", lw=0.8, color="tab:red",
+        ax.plot(np.cos(angle), np.sin(angle), "--", lw=0.8, color="tab:red", zorder=1,
                 label=f"clearance C = {length * 1e3:.4g} mm")
         lo, hi = finite_range(*us, *vs)
         r = max(1.05, abs(lo) * 1.05, abs(hi) * 1.05)
