@@ -11,7 +11,6 @@ namespace rotordem::server {
 
 namespace {
 
-constexpr int kLevel = 6;           // zlib's default: most of level 9's ratio at a third the CPU
 constexpr int kGzipWindowBits = 15 + 16;  // 32 KiB window; +16: a gzip header, not zlib's
 constexpr int kMemLevel = 8;
 
@@ -55,7 +54,8 @@ bool accepts_gzip(std::string_view header) {
     const std::string_view item = trim(header.substr(0, comma));
     const auto semicolon = item.find(';');
     const std::string coding = lower(trim(item.substr(0, semicolon)));
-    const double q = semicolon == std::string_view::npos ? 1.0 : quality(item.substr(semicolon + 1));
+    const double q =
+        semicolon == std::string_view::npos ? 1.0 : quality(item.substr(semicolon + 1));
     if (coding == "gzip" || coding == "x-gzip") return q > 0.0;
     if (coding == "*") star = q > 0.0;
     if (comma == std::string_view::npos) break;
@@ -64,9 +64,9 @@ bool accepts_gzip(std::string_view header) {
   return star;
 }
 
-std::string gzip_compress(std::string_view bytes) {
+std::string gzip_compress(std::string_view bytes, int level) {
   z_stream stream{};
-  if (deflateInit2(&stream, kLevel, Z_DEFLATED, kGzipWindowBits, kMemLevel, Z_DEFAULT_STRATEGY) !=
+  if (deflateInit2(&stream, level, Z_DEFLATED, kGzipWindowBits, kMemLevel, Z_DEFAULT_STRATEGY) !=
       Z_OK) {
     throw std::runtime_error("gzip: deflateInit2 failed");
   }

@@ -13,8 +13,14 @@ inline constexpr std::size_t kGzipMinBytes = 1024;
 // True when an Accept-Encoding header value accepts gzip (or x-gzip, or *) with a non-zero q.
 bool accepts_gzip(std::string_view accept_encoding);
 
-// The gzip member of `bytes` (zlib's deflate, level 6). Throws std::runtime_error on failure.
-std::string gzip_compress(std::string_view bytes);
+// zlib levels: stored result documents are compressed once by a worker (level 6, zlib's
+// default); responses compressed on a request thread use level 1 (about 3x faster, a few per
+// cent larger on this JSON).
+inline constexpr int kGzipLevelStored = 6;
+inline constexpr int kGzipLevelResponse = 1;
+
+// The gzip member of `bytes` (zlib's deflate). Throws std::runtime_error on failure.
+std::string gzip_compress(std::string_view bytes, int level = kGzipLevelStored);
 
 // The entity tag of the gzip-encoded form of a representation whose tag is `etag` ("..."):
 // a strong tag must differ between the encodings of one resource.

@@ -320,7 +320,8 @@ Reply Router::bytes_reply(const Context& c, http::status status, std::string tex
   Reply reply;
   reply.route = c.route;
   if (status == http::status::ok && c.request.method() != http::verb::post) {
-    const bool gzip = text.size() >= kGzipMinBytes && accepts_gzip(c.header(http::field::accept_encoding));
+    const bool gzip =
+        text.size() >= kGzipMinBytes && accepts_gzip(c.header(http::field::accept_encoding));
     const std::string etag = gzip ? gzip_etag(strong_etag(text)) : strong_etag(text);
     const auto inm = c.request.find(http::field::if_none_match);
     if (inm != c.request.end() && none_match(inm->value(), etag)) {
@@ -333,7 +334,8 @@ Reply Router::bytes_reply(const Context& c, http::status status, std::string tex
       reply.message = std::move(res);
       return reply;
     }
-    StringResponse res = respond(c, status, gzip ? gzip_compress(text) : std::move(text), content_type);
+    StringResponse res = respond(
+        c, status, gzip ? gzip_compress(text, kGzipLevelResponse) : std::move(text), content_type);
     if (gzip) res.set(http::field::content_encoding, "gzip");
     res.set(http::field::etag, etag);
     res.set(http::field::cache_control, "no-cache");

@@ -132,8 +132,10 @@ Reply Router::speeds(const Context& c) const {
       const auto v = parse_count(value);
       if (!v || *v > static_cast<std::uint64_t>(INT32_MAX)) {
         errors.push_back({{"parameter", key},
-                          {"message", "must be a non-negative integer (a next_since of a previous "
-                                      "response, or 0), got \"" + value + "\""}});
+                          {"message",
+                           "must be a non-negative integer (a next_since of a previous "
+                           "response, or 0), got \"" +
+                               value + "\""}});
       } else {
         since = static_cast<int>(*v);
       }
@@ -141,9 +143,9 @@ Reply Router::speeds(const Context& c) const {
       if (const auto v = parse_result_view(value)) {
         view = *v;
       } else {
-        errors.push_back({{"parameter", key},
-                          {"message", "unknown view \"" + value +
-                                          "\"; views: full, bifurcation, summary"}});
+        errors.push_back(
+            {{"parameter", key},
+             {"message", "unknown view \"" + value + "\"; views: full, bifurcation, summary"}});
       }
     } else {
       errors.push_back(
@@ -180,7 +182,8 @@ Reply Router::speeds(const Context& c) const {
     }
   }
   const std::string self = "/v1/jobs/" + job.id;
-  const std::string view_query = view == ResultView::full ? "" : "&view=" + std::string(to_string(view));
+  const std::string view_query =
+      view == ResultView::full ? "" : "&view=" + std::string(to_string(view));
   json head = {{"job", job.id},
                {"state", to_string(job.state)},
                {"attempt", job.attempts},
@@ -211,9 +214,9 @@ Reply Router::result_document_reply(const Context& c, const JobRecord& job) cons
       if (const auto v = parse_result_view(value)) {
         view = *v;
       } else {
-        errors.push_back({{"parameter", key},
-                          {"message", "unknown view \"" + value +
-                                          "\"; views: full, bifurcation, summary"}});
+        errors.push_back(
+            {{"parameter", key},
+             {"message", "unknown view \"" + value + "\"; views: full, bifurcation, summary"}});
       }
     } else {
       errors.push_back({{"parameter", key}, {"message", "unknown parameter; result takes view"}});
@@ -228,7 +231,8 @@ Reply Router::result_document_reply(const Context& c, const JobRecord& job) cons
     std::visit(
         [&](auto& m) {
           m.set(http::field::vary, "Accept-Encoding");
-          if (encoded && m.result() == http::status::ok) m.set(http::field::content_encoding, "gzip");
+          if (encoded && m.result() == http::status::ok)
+            m.set(http::field::content_encoding, "gzip");
         },
         reply.message);
     return std::move(reply);
@@ -244,8 +248,8 @@ Reply Router::result_document_reply(const Context& c, const JobRecord& job) cons
   // A job finished by a rotordem that wrote only summary.json: the view is made here.
   const std::optional<std::string> text = read_text_file(dir / kSummaryFileName);
   if (!text) {
-    return problem_reply(c, make_problem("internal-error", "the result document of job " +
-                                                               job.id + " cannot be read"));
+    return problem_reply(c, make_problem("internal-error", "the result document of job " + job.id +
+                                                               " cannot be read"));
   }
   json document = json::parse(*text, nullptr, false);
   if (document.is_object() && document.contains("speeds") && document["speeds"].is_array()) {

@@ -65,7 +65,10 @@ try {
   // 2. The running job: its diagram holds exactly the points of the speeds it has fetched.
   phase = "running";
   await page.click('#jobs tr.job[data-id="' + config.running.id + '"]');
-  await page.waitForFunction(() => Number(document.getElementById("bifurcation").dataset.since) > 0, {timeout: TIMEOUT_MS});
+  await page.waitForFunction((id) => {
+    const d = document.getElementById("bifurcation").dataset;
+    return d.job === id && Number(d.since) > 0;
+  }, {timeout: TIMEOUT_MS}, config.running.id);
   const seen = await page.$eval("#bifurcation", (e) => ({since: Number(e.dataset.since), points: Number(e.dataset.points)}));
   const api = await page.evaluate(async (id) => (await (await fetch("/v1/jobs/" + id + "/speeds?since=0&view=bifurcation")).json()), config.running.id);
   let expected = 0;

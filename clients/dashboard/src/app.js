@@ -229,6 +229,7 @@ function selectJob(id) {
   state.speedIndex = null;
   $("speed-title").textContent = "Click a speed on the diagram";
   $("speed-info").replaceChildren();
+  Object.assign($("bifurcation").dataset, {points: "0", speeds: "0", since: "0", job: id});
   for (const p of ["orbit", "poincare", "spectrum", "contact"]) clearPlot(p);
   renderJobs();
   if (speedsTimer) clearTimeout(speedsTimer);
@@ -291,6 +292,31 @@ function sectionPoints(speed, coordinate) {
 
 // ---- plots ----------------------------------------------------------------------------------
 
+// A uPlot `paths` builder drawing each (x, y) of a scatter series as a dot of `radius` px
+// (uPlot's scatter mode draws no markers of its own; this is its scatter demo's approach).
+function dotPaths(colour, radius, hollow) {
+  return (u, seriesIdx) => {
+    const [xs, ys] = u.data[seriesIdx];
+    const ctx = u.ctx;
+    const r = radius * devicePixelRatio;
+    ctx.save();
+    ctx.beginPath();
+    ctx.rect(u.bbox.left, u.bbox.top, u.bbox.width, u.bbox.height);
+    ctx.clip();
+    ctx.beginPath();
+    for (let i = 0; i < xs.length; i++) {
+      const x = u.valToPos(xs[i], "x", true);
+      const y = u.valToPos(ys[i], "y", true);
+      ctx.moveTo(x + r, y);
+      ctx.arc(x, y, r, 0, 2 * Math.PI);
+    }
+    if (hollow) { ctx.strokeStyle = colour; ctx.lineWidth = devicePixelRatio; ctx.stroke(); }
+    else { ctx.fillStyle = colour; ctx.fill(); }
+    ctx.restore();
+    return null;
+  };
+}
+
 const plots = {};
 let bifurcationPlot = null;
 
@@ -327,9 +353,8 @@ function drawBifurcation() {
   const series = [{}];
   for (const [regime, xy] of groups) {
     data.push(xy);
-    series.push({label: regime, stroke: regimeColour(regime === "unclassified" ? null : regime),
-                 fill: regimeColour(regime === "unclassified" ? null : regime),
-                 paths: () => null, points: {show: true, size: 3, space: 0},
+    const colour = regimeColour(regime === "unclassified" ? null : regime);
+    series.push({label: regime, stroke: colour, paths: dotPaths(colour, 1.6), points: {show: false},
                  facets: [{scale: "x", auto: true}, {scale: "y", auto: true}]});
   }
   if (state.compare) {
@@ -338,13 +363,14 @@ function drawBifurcation() {
       for (const v of sectionPoints(s, coordinate)) { xy[0].push(s.rpm); xy[1].push(v); }
     }
     data.push(xy);
-    series.push({label: "compare", stroke: "rgba(0,0,0,0.45)", fill: "rgba(0,0,0,0)",
-                 paths: () => null, points: {show: true, size: 5, space: 0, width: 1},
+    series.push({label: "compare", stroke: "rgba(0,0,0,0.5)",
+                 paths: dotPaths("rgba(0,0,0,0.5)", 3, true), points: {show: false},
                  facets: [{scale: "x", auto: true}, {scale: "y", auto: true}]});
   }
   target.dataset.points = String(total);
   target.dataset.speeds = String(speeds.length);
   target.dataset.since = String(state.since);
+  target.dataset.job = state.selected || "";
   renderLegend(groups);
   if (bifurcationPlot) { bifurcationPlot.destroy(); bifurcationPlot = null; }
   target.replaceChildren();
@@ -456,9 +482,9 @@ function squarePlot(name, xy, pointsOnly, extent) {
   const r = extent;
   const series = [{},
     {label: "clearance", stroke: "#888", width: 1, points: {show: false}, facets: [{scale: "x", auto: false}, {scale: "y", auto: false}]},
-    {label: name, stroke: "#1f77b4", fill: "#1f77b4", width: 1,
-     paths: pointsOnly ? () => null : undefined,
-     points: {show: pointsOnly, size: 4, space: 0},
+    {label: name, stroke: "#1f77b4", width: 1,
+     paths: pointsOnly ? dotPaths("#1f77b4", 2.5) : undefined,
+     points: {show: false},
      facets: [{scale: "x", auto: false}, {scale: "y", auto: false}]}];
   plots[name] = new uPlot({
     mode: 2, width: size, height: size, legend: {show: false},
@@ -535,11 +561,12 @@ function drawSpectrum(s) {
     ctx.fillStyle = "#333";
     ctx.font = (10 * devicePixelRatio) + "px sans-serif";
     const y0 = u.valToPos(0, "y", true);
+    const top = Math.max(...ys);
     comps.forEach((c, i) => {
       const x = u.valToPos(xs[i], "x", true);
       const y = u.valToPos(ys[i], "y", true);
       ctx.beginPath(); ctx.moveTo(x, y0); ctx.lineTo(x, y); ctx.stroke();
-      ctx.fillText(c.nearest_fraction + "X", x + 3, y - 3);
+      if (ys[i] > 0.05 * top) ctx.fillText(c.label, x + 3, y - 3);
     });
     ctx.restore();
   };
@@ -548,7 +575,7 @@ function drawSpectrum(s) {
     width: plotWidth(target), height: 220, legend: {show: false},
     cursor: {drag: {x: false, y: false}},
     scales: {x: {time: false, range: [0, maxX]}, y: {range: (u, lo, hi) => [0, hi * 1.15]}},
-    axes: [{label: "frequency / running speed"}, {label: "amplitude [m]", size: 70}],
+    axes: [{label: "frequency / running speed"}, {label: "amplitude (of x/C)", size: 60}],
     series: [{}, {label: "amplitude", stroke: "#1f77b4", paths: () => null, points: {show: true, size: 6}}],
     hooks: {draw: [stems]},
   }, [xs, ys], target);
@@ -600,12 +627,12 @@ function drawWaterfall() {
   const shades = ["rgba(31,119,180,1)", "rgba(31,119,180,0.55)", "rgba(31,119,180,0.2)"];
   const labels = [">50% of the largest", "10-50%", "<10%"];
   plots.waterfall = new uPlot({
-    mode: 2, width: plotWidth(target), height: 220, legend: {show: true},
+    mode: 2, width: plotWidth(target), height: 220, legend: {show: false},
     cursor: {drag: {x: false, y: false}, points: {show: false}},
     scales: {x: {time: false}, y: {}},
-    axes: [{label: "speed [rpm]"}, {label: "frequency / running speed", size: 60}],
-    series: [{}, ...bands.map((_, i) => ({label: labels[i], stroke: shades[i], fill: shades[i], paths: () => null,
-                                          points: {show: true, size: 4, space: 0},
+    axes: [{label: "speed [rpm]"}, {label: "f / running speed", size: 60}],
+    series: [{}, ...bands.map((_, i) => ({label: labels[i], stroke: shades[i], paths: dotPaths(shades[i], 2.2),
+                                          points: {show: false},
                                           facets: [{scale: "x", auto: true}, {scale: "y", auto: true}]}))],
   }, [null, ...bands], target);
 }
