@@ -172,6 +172,7 @@ Router::Router(JobService& jobs, Metrics& metrics, const ServerConfig& config)
   route("/v1/jobs/{id}/speeds/{k}/{series}", {{V::get, &Router::series}});
   // router_live.cc: partial results, the bundled examples, the dashboard.
   route("/v1/jobs/{id}/speeds", {{V::get, &Router::speeds}});
+  route("/v1/jobs/{id}/document", {{V::get, &Router::job_document}});
   route("/v1/examples", {{V::get, &Router::examples}});
   route("/v1/examples/{name}", {{V::get, &Router::example}});
   route("/", {{V::get, &Router::dashboard_index}});

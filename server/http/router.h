@@ -9,6 +9,7 @@
 //   GET  /v1/jobs/{id}/result          GET /v1/jobs/{id}/result.h5
 //   GET  /v1/jobs/{id}/speeds/{k}/{orbit|poincare|contact-forces}
 //   GET  /v1/jobs/{id}/speeds?since=N  (the speeds finished so far, while the job runs)
+//   GET  /v1/jobs/{id}/document        (the job document as submitted)
 //   GET  /v1/examples  /v1/examples/{name}   GET /  /dashboard/{file}  (router_live.cc)
 // JSON GET responses carry a strong ETag (a hash of the bytes) and answer If-None-Match with
 // 304, so a polling dashboard transfers nothing while a job does not change.
@@ -66,6 +67,7 @@ class Router {
   Reply series(const Context& c) const;
   // router_live.cc
   Reply speeds(const Context& c) const;
+  Reply job_document(const Context& c) const;
   Reply result_document_reply(const Context& c, const JobRecord& job) const;
   Reply examples(const Context& c) const;
   Reply example(const Context& c) const;

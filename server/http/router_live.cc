@@ -1,6 +1,7 @@
 // The routes a browser dashboard needs beside the job API (router.h lists them all):
 //   GET /v1/jobs/{id}/speeds?since=N&view=...  the speeds finished so far, while the job runs
 //   GET /v1/jobs/{id}/result?view=...          the result in a view (result_files.h)
+//   GET /v1/jobs/{id}/document                 the job document as submitted, byte for byte
 //   GET /v1/examples, /v1/examples/{name}      the bundled examples (compiled in)
 //   GET /, /dashboard/{file}                   the dashboard (compiled in; clients/dashboard)
 #include <charconv>
@@ -204,6 +205,12 @@ Reply Router::speeds(const Context& c) const {
   body.pop_back();
   body += ",\"speeds\":[" + items + "]}";
   return bytes_reply(c, http::status::ok, std::move(body), kJson);
+}
+
+Reply Router::job_document(const Context& c) const {
+  auto found = find_job(c, false);
+  if (auto* reply = std::get_if<Reply>(&found)) return std::move(*reply);
+  return bytes_reply(c, http::status::ok, std::get<JobRecord>(found).document, kJson);
 }
 
 Reply Router::result_document_reply(const Context& c, const JobRecord& job) const {

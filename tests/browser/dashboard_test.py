@@ -65,8 +65,10 @@ def main():
         page = server.get("/")
         if page.status != 200:
             skip("this rotordem was built without its dashboard: " + page.body.decode()[:300])
+        # No orbit kept (as the bundled sweep): a click runs that speed again as a job of its
+        # own that keeps it, which is the path a new user's first click takes.
         finished = harness.adiletta_job(name="finished sweep",
-                                        speeds=[3000.0 + 500.0 * i for i in range(8)])
+                                        speeds=[3000.0 + 500.0 * i for i in range(8)], orbit=())
         finished_id = server.submit(finished).json()["id"]
         done = server.wait_finished(finished_id, timeout=180)
         assert done["state"] == "succeeded", done

@@ -70,6 +70,9 @@ class LiveTest(ServerTest):
             del entry["done_seq"]
             self.assertEqual(entry, result["speeds"][x["index"]])
 
+        # The document as submitted, byte for byte.
+        self.assertEqual(s.get("/v1/jobs/%s/document" % job_id).json(), job)
+
         # ETag and 304.
         r = speeds_of(s, job_id)
         etag = r.headers["etag"]

@@ -19,7 +19,7 @@ ROUTES = {"/livez": {"get"}, "/readyz": {"get"}, "/metrics": {"get"},
           "/v1/jobs": {"get", "post"}, "/v1/jobs/{id}": {"get", "delete"},
           "/v1/jobs/{id}/cancel": {"post"}, "/v1/jobs/{id}/result": {"get"},
           "/v1/jobs/{id}/result.h5": {"get"}, "/v1/jobs/{id}/speeds/{k}/{series}": {"get"},
-          "/v1/jobs/{id}/speeds": {"get"}, "/v1/examples": {"get"}, "/v1/examples/{name}": {"get"},
+          "/v1/jobs/{id}/speeds": {"get"}, "/v1/jobs/{id}/document": {"get"}, "/v1/examples": {"get"}, "/v1/examples/{name}": {"get"},
           "/": {"get"}, "/dashboard/{file}": {"get"}}
 
 with open(os.path.join(harness.SOURCE_DIR, "api", "openapi.json")) as f:
@@ -121,6 +121,7 @@ class OpenApiTest(ServerTest):
             self.validate(s.get("/v1/jobs/%s/speeds?since=1&view=%s" % (job_id, view)).json(),
                           "SpeedsPage")
         self.validate(s.get("/v1/examples").json(), "ExampleList")
+        self.validate(s.get("/v1/jobs/%s/document" % job_id).json(), "JobDocument")
         for kind in ("orbit", "poincare", "contact-forces"):
             self.validate(s.get("/v1/jobs/%s/speeds/0/%s?count=3" % (job_id, kind)).json(),
                           "SeriesSlice")

@@ -525,15 +525,23 @@ async function selectSpeed(index) {
     return;
   }
   try {
-    const element = encodeURIComponent(s.observed_element);
-    const base = "/v1/jobs/" + id + "/speeds/" + index;
-    const probe = (await getJson(base + "/orbit?element=" + element + "&count=1")).body;
-    const series = probe.series[s.observed_element];
-    const total = series ? series.total : 0;
-    const stride = Math.max(1, Math.ceil(total / MAX_ORBIT_POINTS));
-    const orbit = (await getJson(base + "/orbit?element=" + element + "&count=" + MAX_ORBIT_POINTS + "&stride=" + stride)).body;
+    let base = "/v1/jobs/" + id + "/speeds/" + index;
+    let orbit = await fetchOrbit(base, s.observed_element);
+    if (!orbit) {
+      // The job kept no orbit of this element (its outputs.orbit_elements): run this one speed
+      // again as a job of its own that keeps it (the same document, so the same attractor for a
+      // cold sweep), once per speed.
+      clearPlot("orbit");
+      $("orbit").append(el("p", {class: "empty"}, "the job kept no orbit of " + s.observed_element +
+        ": computing it (this speed as a one-speed job)…"));
+      const single = await orbitJob(id, s);
+      if (id !== state.selected || index !== state.speedIndex) return;
+      base = "/v1/jobs/" + single + "/speeds/0";
+      orbit = await fetchOrbit(base, s.observed_element);
+      if (!orbit) throw new Error("the one-speed job kept no orbit either");
+    }
     if (id !== state.selected || index !== state.speedIndex) return;
-    const cols = orbit.series[s.observed_element].columns;
+    const cols = orbit.columns;
     const xy = [cols.x.values.map((v) => v / scale), cols.y.values.map((v) => v / scale)];
     squarePlot("orbit", xy, false, extentOf(xy));
     $("orbit").dataset.speed = String(index);
@@ -541,6 +549,49 @@ async function selectSpeed(index) {
   } catch (err) {
     clearPlot("orbit");
     $("orbit").append(el("p", {class: "empty"}, "orbit: " + err.message));
+  }
+}
+
+// The orbit of `element` at one speed (at most MAX_ORBIT_POINTS samples spread over the
+// recorded window), or null when the job kept none.
+async function fetchOrbit(base, element) {
+  const name = encodeURIComponent(element);
+  // Without `element` the probe lists every kept orbit (none: {}), so a missing one is no 404.
+  const probe = (await getJson(base + "/orbit?count=1")).body;
+  const series = probe.series[element];
+  if (!series || !series.total) return null;
+  const stride = Math.max(1, Math.ceil(series.total / MAX_ORBIT_POINTS));
+  const body = (await getJson(base + "/orbit?element=" + name + "&count=" + MAX_ORBIT_POINTS + "&stride=" + stride)).body;
+  return body.series[element];
+}
+
+const orbitJobs = new Map();  // "job:index" -> id of the one-speed job that kept the orbit
+
+async function orbitJob(id, s) {
+  const key = id + ":" + s.index;
+  if (!orbitJobs.has(key)) {
+    const document = (await getJson("/v1/jobs/" + id + "/document")).body;
+    const job = JSON.parse(JSON.stringify(document));
+    job.name = String(document.name || "job") + " @ " + s.rpm + " rpm (orbit)";
+    job.sweep = {speeds_rpm: [s.rpm], start: "cold", direction: "up"};
+    job.numerics = job.numerics || {};
+    const outputs = job.numerics.outputs = job.numerics.outputs || {};
+    outputs.orbit_elements = [s.observed_element];
+    outputs.poincare_elements = [s.observed_element];
+    outputs.contact_forces = true;
+    job.analysis = Object.assign({}, job.analysis || {}, {element: s.observed_element});
+    const created = await send("POST", "/v1/jobs", JSON.stringify(job));
+    orbitJobs.set(key, created.id);
+  }
+  const single = orbitJobs.get(key);
+  for (;;) {
+    const job = (await getJson("/v1/jobs/" + single)).body;
+    if (job.state === "succeeded") return single;
+    if (job.state === "failed" || job.state === "cancelled") {
+      orbitJobs.delete(key);
+      throw new Error("the one-speed job " + job.state + (job.error ? ": " + job.error.reason : ""));
+    }
+    await new Promise((resolve) => setTimeout(resolve, 500));
   }
 }
 
