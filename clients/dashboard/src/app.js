@@ -67,8 +67,8 @@ async function getJson(url) {
   return {body, changed: true};
 }
 
-async function send(method, url, body) {
-  const init = {method, headers: headers(body !== undefined ? {"Content-Type": "application/json"} : {})};
+async function send(method, url, body, extraHeaders) {
+  const init = {method, headers: headers(Object.assign(body !== undefined ? {"Content-Type": "application/json"} : {}, extraHeaders || {}))};
   if (body !== undefined) init.body = body;
   const response = await fetch(url, init);
   const text = await response.text();
@@ -320,6 +320,30 @@ function dotPaths(colour, radius, hollow) {
 const plots = {};
 let bifurcationPlot = null;
 
+// A polyline through (x, y) in data order. uPlot's own linear paths thin dense data per pixel
+// column, which assumes x increasing: an orbit (x against y) would be drawn as vertical bars.
+function linePaths(colour, width) {
+  return (u, seriesIdx) => {
+    const [xs, ys] = u.data[seriesIdx];
+    const ctx = u.ctx;
+    ctx.save();
+    ctx.beginPath();
+    ctx.rect(u.bbox.left, u.bbox.top, u.bbox.width, u.bbox.height);
+    ctx.clip();
+    ctx.beginPath();
+    for (let i = 0; i < xs.length; i++) {
+      const x = u.valToPos(xs[i], "x", true);
+      const y = u.valToPos(ys[i], "y", true);
+      if (i === 0) ctx.moveTo(x, y); else ctx.lineTo(x, y);
+    }
+    ctx.strokeStyle = colour;
+    ctx.lineWidth = width * devicePixelRatio;
+    ctx.stroke();
+    ctx.restore();
+    return null;
+  };
+}
+
 function clearPlot(name) {
   if (plots[name]) { plots[name].destroy(); delete plots[name]; }
   const target = $(name);
@@ -481,9 +505,9 @@ function squarePlot(name, xy, pointsOnly, extent) {
   const size = Math.min(plotWidth(target), 360);
   const r = extent;
   const series = [{},
-    {label: "clearance", stroke: "#888", width: 1, points: {show: false}, facets: [{scale: "x", auto: false}, {scale: "y", auto: false}]},
-    {label: name, stroke: "#1f77b4", width: 1,
-     paths: pointsOnly ? dotPaths("#1f77b4", 2.5) : undefined,
+    {label: "clearance", stroke: "#888", paths: linePaths("#888", 1), points: {show: false}, facets: [{scale: "x", auto: false}, {scale: "y", auto: false}]},
+    {label: name, stroke: "#1f77b4",
+     paths: pointsOnly ? dotPaths("#1f77b4", 2.5) : linePaths("#1f77b4", 1),
      points: {show: false},
      facets: [{scale: "x", auto: false}, {scale: "y", auto: false}]}];
   plots[name] = new uPlot({
@@ -580,7 +604,9 @@ async function orbitJob(id, s) {
     outputs.poincare_elements = [s.observed_element];
     outputs.contact_forces = true;
     job.analysis = Object.assign({}, job.analysis || {}, {element: s.observed_element});
-    const created = await send("POST", "/v1/jobs", JSON.stringify(job));
+    // The key makes every page (and every reload) share one such job per speed.
+    const created = await send("POST", "/v1/jobs", JSON.stringify(job),
+                               {"Idempotency-Key": "rotordem-dashboard-orbit-" + id + "-" + s.index});
     orbitJobs.set(key, created.id);
   }
   const single = orbitJobs.get(key);
