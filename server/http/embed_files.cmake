@@ -40,7 +40,7 @@ function(rotordem_embed_files OUTPUT FUNCTION REASON)
     "#include \"server/http/embedded.h\"\n\n"
     "#include <vector>\n\n"
     "namespace rotordem::server {\n\nnamespace {\n\n${_arrays}\n"
-    "std::string_view bytes(const unsigned char* data, std::size_t size) {\n"
+    "[[maybe_unused]] std::string_view bytes(const unsigned char* data, std::size_t size) {\n"
     "  return {reinterpret_cast<const char*>(data), size};\n}\n\n}  // namespace\n\n"
     "std::span<const EmbeddedFile> ${FUNCTION}() {\n"
     "  static const std::vector<EmbeddedFile> files = {\n${_table}  };\n"
