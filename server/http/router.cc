@@ -172,6 +172,7 @@ Router::Router(JobService& jobs, Metrics& metrics, const ServerConfig& config)
   route("/v1/jobs/{id}/speeds/{k}/{series}", {{V::get, &Router::series}});
   // router_live.cc: partial results, the bundled examples, the dashboard.
   route("/v1/jobs/{id}/speeds", {{V::get, &Router::speeds}});
+  route("/v1/jobs/{id}/document", {{V::get, &Router::job_document}});
   route("/v1/examples", {{V::get, &Router::examples}});
   route("/v1/examples/{name}", {{V::get, &Router::example}});
   route("/", {{V::get, &Router::dashboard_index}});
@@ -320,7 +321,8 @@ Reply Router::bytes_reply(const Context& c, http::status status, std::string tex
   Reply reply;
   reply.route = c.route;
   if (status == http::status::ok && c.request.method() != http::verb::post) {
-    const bool gzip = text.size() >= kGzipMinBytes && accepts_gzip(c.header(http::field::accept_encoding));
+    const bool gzip =
+        text.size() >= kGzipMinBytes && accepts_gzip(c.header(http::field::accept_encoding));
     const std::string etag = gzip ? gzip_etag(strong_etag(text)) : strong_etag(text);
     const auto inm = c.request.find(http::field::if_none_match);
     if (inm != c.request.end() && none_match(inm->value(), etag)) {
@@ -333,7 +335,8 @@ Reply Router::bytes_reply(const Context& c, http::status status, std::string tex
       reply.message = std::move(res);
       return reply;
     }
-    StringResponse res = respond(c, status, gzip ? gzip_compress(text) : std::move(text), content_type);
+    StringResponse res = respond(
+        c, status, gzip ? gzip_compress(text, kGzipLevelResponse) : std::move(text), content_type);
     if (gzip) res.set(http::field::content_encoding, "gzip");
     res.set(http::field::etag, etag);
     res.set(http::field::cache_control, "no-cache");

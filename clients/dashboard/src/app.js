@@ -67,8 +67,8 @@ async function getJson(url) {
   return {body, changed: true};
 }
 
-async function send(method, url, body) {
-  const init = {method, headers: headers(body !== undefined ? {"Content-Type": "application/json"} : {})};
+async function send(method, url, body, extraHeaders) {
+  const init = {method, headers: headers(Object.assign(body !== undefined ? {"Content-Type": "application/json"} : {}, extraHeaders || {}))};
   if (body !== undefined) init.body = body;
   const response = await fetch(url, init);
   const text = await response.text();
@@ -229,6 +229,7 @@ function selectJob(id) {
   state.speedIndex = null;
   $("speed-title").textContent = "Click a speed on the diagram";
   $("speed-info").replaceChildren();
+  Object.assign($("bifurcation").dataset, {points: "0", speeds: "0", since: "0", job: id});
   for (const p of ["orbit", "poincare", "spectrum", "contact"]) clearPlot(p);
   renderJobs();
   if (speedsTimer) clearTimeout(speedsTimer);
@@ -291,8 +292,57 @@ function sectionPoints(speed, coordinate) {
 
 // ---- plots ----------------------------------------------------------------------------------
 
+// A uPlot `paths` builder drawing each (x, y) of a scatter series as a dot of `radius` px
+// (uPlot's scatter mode draws no markers of its own; this is its scatter demo's approach).
+function dotPaths(colour, radius, hollow) {
+  return (u, seriesIdx) => {
+    const [xs, ys] = u.data[seriesIdx];
+    const ctx = u.ctx;
+    const r = radius * devicePixelRatio;
+    ctx.save();
+    ctx.beginPath();
+    ctx.rect(u.bbox.left, u.bbox.top, u.bbox.width, u.bbox.height);
+    ctx.clip();
+    ctx.beginPath();
+    for (let i = 0; i < xs.length; i++) {
+      const x = u.valToPos(xs[i], "x", true);
+      const y = u.valToPos(ys[i], "y", true);
+      ctx.moveTo(x + r, y);
+      ctx.arc(x, y, r, 0, 2 * Math.PI);
+    }
+    if (hollow) { ctx.strokeStyle = colour; ctx.lineWidth = devicePixelRatio; ctx.stroke(); }
+    else { ctx.fillStyle = colour; ctx.fill(); }
+    ctx.restore();
+    return null;
+  };
+}
+
 const plots = {};
 let bifurcationPlot = null;
+
+// A polyline through (x, y) in data order. uPlot's own linear paths thin dense data per pixel
+// column, which assumes x increasing: an orbit (x against y) would be drawn as vertical bars.
+function linePaths(colour, width) {
+  return (u, seriesIdx) => {
+    const [xs, ys] = u.data[seriesIdx];
+    const ctx = u.ctx;
+    ctx.save();
+    ctx.beginPath();
+    ctx.rect(u.bbox.left, u.bbox.top, u.bbox.width, u.bbox.height);
+    ctx.clip();
+    ctx.beginPath();
+    for (let i = 0; i < xs.length; i++) {
+      const x = u.valToPos(xs[i], "x", true);
+      const y = u.valToPos(ys[i], "y", true);
+      if (i === 0) ctx.moveTo(x, y); else ctx.lineTo(x, y);
+    }
+    ctx.strokeStyle = colour;
+    ctx.lineWidth = width * devicePixelRatio;
+    ctx.stroke();
+    ctx.restore();
+    return null;
+  };
+}
 
 function clearPlot(name) {
   if (plots[name]) { plots[name].destroy(); delete plots[name]; }
@@ -327,9 +377,8 @@ function drawBifurcation() {
   const series = [{}];
   for (const [regime, xy] of groups) {
     data.push(xy);
-    series.push({label: regime, stroke: regimeColour(regime === "unclassified" ? null : regime),
-                 fill: regimeColour(regime === "unclassified" ? null : regime),
-                 paths: () => null, points: {show: true, size: 3, space: 0},
+    const colour = regimeColour(regime === "unclassified" ? null : regime);
+    series.push({label: regime, stroke: colour, paths: dotPaths(colour, 1.6), points: {show: false},
                  facets: [{scale: "x", auto: true}, {scale: "y", auto: true}]});
   }
   if (state.compare) {
@@ -338,13 +387,14 @@ function drawBifurcation() {
       for (const v of sectionPoints(s, coordinate)) { xy[0].push(s.rpm); xy[1].push(v); }
     }
     data.push(xy);
-    series.push({label: "compare", stroke: "rgba(0,0,0,0.45)", fill: "rgba(0,0,0,0)",
-                 paths: () => null, points: {show: true, size: 5, space: 0, width: 1},
+    series.push({label: "compare", stroke: "rgba(0,0,0,0.5)",
+                 paths: dotPaths("rgba(0,0,0,0.5)", 3, true), points: {show: false},
                  facets: [{scale: "x", auto: true}, {scale: "y", auto: true}]});
   }
   target.dataset.points = String(total);
   target.dataset.speeds = String(speeds.length);
   target.dataset.since = String(state.since);
+  target.dataset.job = state.selected || "";
   renderLegend(groups);
   if (bifurcationPlot) { bifurcationPlot.destroy(); bifurcationPlot = null; }
   target.replaceChildren();
@@ -455,10 +505,10 @@ function squarePlot(name, xy, pointsOnly, extent) {
   const size = Math.min(plotWidth(target), 360);
   const r = extent;
   const series = [{},
-    {label: "clearance", stroke: "#888", width: 1, points: {show: false}, facets: [{scale: "x", auto: false}, {scale: "y", auto: false}]},
-    {label: name, stroke: "#1f77b4", fill: "#1f77b4", width: 1,
-     paths: pointsOnly ? () => null : undefined,
-     points: {show: pointsOnly, size: 4, space: 0},
+    {label: "clearance", stroke: "#888", paths: linePaths("#888", 1), points: {show: false}, facets: [{scale: "x", auto: false}, {scale: "y", auto: false}]},
+    {label: name, stroke: "#1f77b4",
+     paths: pointsOnly ? dotPaths("#1f77b4", 2.5) : linePaths("#1f77b4", 1),
+     points: {show: false},
      facets: [{scale: "x", auto: false}, {scale: "y", auto: false}]}];
   plots[name] = new uPlot({
     mode: 2, width: size, height: size, legend: {show: false},
@@ -499,15 +549,23 @@ async function selectSpeed(index) {
     return;
   }
   try {
-    const element = encodeURIComponent(s.observed_element);
-    const base = "/v1/jobs/" + id + "/speeds/" + index;
-    const probe = (await getJson(base + "/orbit?element=" + element + "&count=1")).body;
-    const series = probe.series[s.observed_element];
-    const total = series ? series.total : 0;
-    const stride = Math.max(1, Math.ceil(total / MAX_ORBIT_POINTS));
-    const orbit = (await getJson(base + "/orbit?element=" + element + "&count=" + MAX_ORBIT_POINTS + "&stride=" + stride)).body;
+    let base = "/v1/jobs/" + id + "/speeds/" + index;
+    let orbit = await fetchOrbit(base, s.observed_element);
+    if (!orbit) {
+      // The job kept no orbit of this element (its outputs.orbit_elements): run this one speed
+      // again as a job of its own that keeps it (the same document, so the same attractor for a
+      // cold sweep), once per speed.
+      clearPlot("orbit");
+      $("orbit").append(el("p", {class: "empty"}, "the job kept no orbit of " + s.observed_element +
+        ": computing it (this speed as a one-speed job)…"));
+      const single = await orbitJob(id, s);
+      if (id !== state.selected || index !== state.speedIndex) return;
+      base = "/v1/jobs/" + single + "/speeds/0";
+      orbit = await fetchOrbit(base, s.observed_element);
+      if (!orbit) throw new Error("the one-speed job kept no orbit either");
+    }
     if (id !== state.selected || index !== state.speedIndex) return;
-    const cols = orbit.series[s.observed_element].columns;
+    const cols = orbit.columns;
     const xy = [cols.x.values.map((v) => v / scale), cols.y.values.map((v) => v / scale)];
     squarePlot("orbit", xy, false, extentOf(xy));
     $("orbit").dataset.speed = String(index);
@@ -515,6 +573,51 @@ async function selectSpeed(index) {
   } catch (err) {
     clearPlot("orbit");
     $("orbit").append(el("p", {class: "empty"}, "orbit: " + err.message));
+  }
+}
+
+// The orbit of `element` at one speed (at most MAX_ORBIT_POINTS samples spread over the
+// recorded window), or null when the job kept none.
+async function fetchOrbit(base, element) {
+  const name = encodeURIComponent(element);
+  // Without `element` the probe lists every kept orbit (none: {}), so a missing one is no 404.
+  const probe = (await getJson(base + "/orbit?count=1")).body;
+  const series = probe.series[element];
+  if (!series || !series.total) return null;
+  const stride = Math.max(1, Math.ceil(series.total / MAX_ORBIT_POINTS));
+  const body = (await getJson(base + "/orbit?element=" + name + "&count=" + MAX_ORBIT_POINTS + "&stride=" + stride)).body;
+  return body.series[element];
+}
+
+const orbitJobs = new Map();  // "job:index" -> id of the one-speed job that kept the orbit
+
+async function orbitJob(id, s) {
+  const key = id + ":" + s.index;
+  if (!orbitJobs.has(key)) {
+    const document = (await getJson("/v1/jobs/" + id + "/document")).body;
+    const job = JSON.parse(JSON.stringify(document));
+    job.name = String(document.name || "job") + " @ " + s.rpm + " rpm (orbit)";
+    job.sweep = {speeds_rpm: [s.rpm], start: "cold", direction: "up"};
+    job.numerics = job.numerics || {};
+    const outputs = job.numerics.outputs = job.numerics.outputs || {};
+    outputs.orbit_elements = [s.observed_element];
+    outputs.poincare_elements = [s.observed_element];
+    outputs.contact_forces = true;
+    job.analysis = Object.assign({}, job.analysis || {}, {element: s.observed_element});
+    // The key makes every page (and every reload) share one such job per speed.
+    const created = await send("POST", "/v1/jobs", JSON.stringify(job),
+                               {"Idempotency-Key": "rotordem-dashboard-orbit-" + id + "-" + s.index});
+    orbitJobs.set(key, created.id);
+  }
+  const single = orbitJobs.get(key);
+  for (;;) {
+    const job = (await getJson("/v1/jobs/" + single)).body;
+    if (job.state === "succeeded") return single;
+    if (job.state === "failed" || job.state === "cancelled") {
+      orbitJobs.delete(key);
+      throw new Error("the one-speed job " + job.state + (job.error ? ": " + job.error.reason : ""));
+    }
+    await new Promise((resolve) => setTimeout(resolve, 500));
   }
 }
 
@@ -535,11 +638,12 @@ function drawSpectrum(s) {
     ctx.fillStyle = "#333";
     ctx.font = (10 * devicePixelRatio) + "px sans-serif";
     const y0 = u.valToPos(0, "y", true);
+    const top = Math.max(...ys);
     comps.forEach((c, i) => {
       const x = u.valToPos(xs[i], "x", true);
       const y = u.valToPos(ys[i], "y", true);
       ctx.beginPath(); ctx.moveTo(x, y0); ctx.lineTo(x, y); ctx.stroke();
-      ctx.fillText(c.nearest_fraction + "X", x + 3, y - 3);
+      if (ys[i] > 0.05 * top) ctx.fillText(c.label, x + 3, y - 3);
     });
     ctx.restore();
   };
@@ -548,7 +652,7 @@ function drawSpectrum(s) {
     width: plotWidth(target), height: 220, legend: {show: false},
     cursor: {drag: {x: false, y: false}},
     scales: {x: {time: false, range: [0, maxX]}, y: {range: (u, lo, hi) => [0, hi * 1.15]}},
-    axes: [{label: "frequency / running speed"}, {label: "amplitude [m]", size: 70}],
+    axes: [{label: "frequency / running speed"}, {label: "amplitude (of x/C)", size: 60}],
     series: [{}, {label: "amplitude", stroke: "#1f77b4", paths: () => null, points: {show: true, size: 6}}],
     hooks: {draw: [stems]},
   }, [xs, ys], target);
@@ -600,12 +704,12 @@ function drawWaterfall() {
   const shades = ["rgba(31,119,180,1)", "rgba(31,119,180,0.55)", "rgba(31,119,180,0.2)"];
   const labels = [">50% of the largest", "10-50%", "<10%"];
   plots.waterfall = new uPlot({
-    mode: 2, width: plotWidth(target), height: 220, legend: {show: true},
+    mode: 2, width: plotWidth(target), height: 220, legend: {show: false},
     cursor: {drag: {x: false, y: false}, points: {show: false}},
     scales: {x: {time: false}, y: {}},
-    axes: [{label: "speed [rpm]"}, {label: "frequency / running speed", size: 60}],
-    series: [{}, ...bands.map((_, i) => ({label: labels[i], stroke: shades[i], fill: shades[i], paths: () => null,
-                                          points: {show: true, size: 4, space: 0},
+    axes: [{label: "speed [rpm]"}, {label: "f / running speed", size: 60}],
+    series: [{}, ...bands.map((_, i) => ({label: labels[i], stroke: shades[i], paths: dotPaths(shades[i], 2.2),
+                                          points: {show: false},
                                           facets: [{scale: "x", auto: true}, {scale: "y", auto: true}]}))],
   }, [null, ...bands], target);
 }
