@@ -86,7 +86,38 @@ class PointerTracker {
 
 }  // namespace
 
+std::optional<std::size_t> find_excess_nesting(std::string_view text, int max_depth) {
+  int depth = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;  // the escaped character cannot end the string
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > max_depth) return i;
+    } else if (c == ']' || c == '}') {
+      --depth;  // unbalanced text is the parser's to report
+    }
+  }
+  return std::nullopt;
+}
+
+Issue excess_nesting_issue(std::size_t offset, int max_depth) {
+  return {"", "arrays and objects nested deeper than " + std::to_string(max_depth) +
+                  " levels (at byte offset " + std::to_string(offset) + ")"};
+}
+
 std::optional<nlohmann::json> parse_json_text(std::string_view text, std::vector<Issue>& errors) {
+  if (const auto offset = find_excess_nesting(text)) {
+    errors.push_back(excess_nesting_issue(*offset));
+    return std::nullopt;
+  }
   try {
     return json::parse(text.begin(), text.end());
   } catch (const json::exception&) {

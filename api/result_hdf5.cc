@@ -182,30 +182,82 @@ std::mutex& hdf5_mutex() {
   return mutex;
 }
 
+namespace {
+
+// Bytes of the core driver's memory buffer are grown by this much at a time.
+constexpr std::size_t kCoreDriverIncrement = std::size_t{4} << 20;
+
+// The whole file as bytes: built in memory by HDF5's core driver (no backing store), so that
+// HDF5 never sees a disk error. A failed write to disk through HDF5's own driver leaves the file
+// open inside the library with dirty metadata it cannot flush; H5close at exit then crashes in
+// H5F__close_cb. Here every disk error is an errno of write() or fsync().
+std::vector<char> file_image(const fs::path& name, const std::function<void(H5::H5File&)>& fill) {
+  H5::FileAccPropList access;
+  if (H5Pset_fapl_core(access.getId(), kCoreDriverIncrement, /*backing_store=*/0) < 0) {
+    throw std::runtime_error("HDF5: cannot set up the in-memory file driver");
+  }
+  H5::H5File file(name.string(), H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, access);
+  write_file_attributes(file);
+  fill(file);
+  file.flush(H5F_SCOPE_GLOBAL);
+  const ssize_t size = H5Fget_file_image(file.getId(), nullptr, 0);
+  if (size < 0) throw std::runtime_error("HDF5: cannot size the file image");
+  std::vector<char> image(static_cast<std::size_t>(size));
+  if (H5Fget_file_image(file.getId(), image.data(), image.size()) != size) {
+    throw std::runtime_error("HDF5: cannot copy the file image");
+  }
+  file.close();
+  return image;
+}
+
+void write_all(int fd, const std::vector<char>& bytes, const fs::path& path) {
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw std::system_error(errno, std::generic_category(), "write " + path.string());
+    done += static_cast<std::size_t>(n);
+  }
+}
+
+}  // namespace
+
 void write_file_atomically(const fs::path& path, const std::function<void(H5::H5File&)>& fill) {
   const fs::path temporary = temporary_name(path);
-  const std::lock_guard<std::mutex> lock(hdf5_mutex());
-  const auto discard = [&] {
+  std::vector<char> image;
+  {
+    const std::lock_guard<std::mutex> lock(hdf5_mutex());
+    try {
+      image = file_image(temporary, fill);
+    } catch (const H5::Exception& e) {
+      throw std::runtime_error("HDF5 error writing " + path.string() + ": " + e.getDetailMsg() +
+                               " (" + e.getFuncName() + ")");
+    }
+  }
+  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::system_error(errno, std::generic_category(), "create " + temporary.string());
+  bool open = true;
+  try {
+    write_all(fd, image, temporary);
+    if (::fsync(fd) != 0) {
+      throw std::system_error(errno, std::generic_category(), "fsync " + temporary.string());
+    }
+    open = false;  // closed even when close() fails: never close it twice
+    if (::close(fd) != 0) {
+      throw std::system_error(errno, std::generic_category(), "close " + temporary.string());
+    }
+  } catch (...) {
+    if (open) ::close(fd);
     std::error_code ignored;
     fs::remove(temporary, ignored);
-  };
-  try {
-    {
-      H5::H5File file(temporary.string(), H5F_ACC_EXCL);
-      write_file_attributes(file);
-      fill(file);
-      file.flush(H5F_SCOPE_GLOBAL);
-      file.close();
-    }
-    fsync_path(temporary, /*directory=*/false);
-    fs::rename(temporary, path);
-  } catch (const H5::Exception& e) {
-    discard();
-    throw std::runtime_error("HDF5 error writing " + path.string() + ": " + e.getDetailMsg() +
-                             " (" + e.getFuncName() + ")");
-  } catch (...) {
-    discard();
     throw;
+  }
+  std::error_code ec;
+  fs::rename(temporary, path, ec);
+  if (ec) {
+    std::error_code ignored;
+    fs::remove(temporary, ignored);
+    throw std::system_error(ec, "rename " + temporary.string() + " to " + path.string());
   }
   const fs::path directory = path.parent_path();
   fsync_path(directory.empty() ? fs::path(".") : directory, /*directory=*/true);

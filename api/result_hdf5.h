@@ -32,8 +32,11 @@ inline constexpr int kResultFormatVersion = 1;
 
 std::mutex& hdf5_mutex();
 
-// Creates `path` atomically: writes the file-level attributes, calls `fill`, then flushes,
-// fsyncs and renames the temporary file to `path` (replacing an existing file). If anything
+// Creates `path` atomically: builds the file in memory (HDF5's core driver: the file-level
+// attributes, then `fill`), writes the bytes to a temporary name, fsyncs and renames it to
+// `path` (replacing an existing file). Disk errors (full, read-only) are std::system_error
+// from write/fsync/rename, never an HDF5 failure that leaves the library holding a broken
+// file (which crashed at exit). The file is held in memory once more while written. If anything
 // throws, the temporary file is removed, an existing `path` is left as it was, and the
 // exception propagates (an H5::Exception as std::runtime_error, with HDF5's message).
 // Holds hdf5_mutex() throughout.

@@ -429,12 +429,27 @@ int refined_steps(int spr, double err, double tolerance, IntegratorKind kind) {
   return static_cast<int>(std::min(std::ceil(spr * grow), kMaxStepsPerRevolution));
 }
 
+// What ends a run from outside: the cancel flag and the step budget (RunHooks::max_steps),
+// polled every kPollSteps steps by every loop that can run long (the run loops and the dt vs
+// dt/2 checks: the pilot, the checks on the attractor and the final one).
+struct StopCheck {
+  const RunHooks& hooks;
+  double steps = 0.0;  // taken so far, the checks' included (counted at the polls)
+
+  bool cancel_requested() const {
+    return hooks.cancel && hooks.cancel->load(std::memory_order_relaxed);
+  }
+  bool over_budget() const { return hooks.max_steps > 0.0 && steps > hooks.max_steps; }
+  bool stop() const { return cancel_requested() || over_budget(); }
+};
+
 // Resolution check of a fixed step (h vs h/2): `steps` steps of dt from `start`, and twice as
 // many of dt/2; returns the Richardson estimate of the position error of the dt run, max over
 // the translational DOFs, in units of L. +inf if a run fails (non-finite: the step is
-// unstable).
+// unstable); NaN when `stop` says stop (cancelled or over the step budget).
 double step_halving_error(const Model& m, IntegratorKind kind, const DriveProfile& drive,
-                          double dt, int steps, const State& start, double length) {
+                          double dt, int steps, const State& start, double length,
+                          StopCheck& stop) {
   State end[2];
   for (int pass = 0; pass < 2; ++pass) {
     const int factor = 1 << pass;
@@ -446,10 +461,15 @@ double step_halving_error(const Model& m, IntegratorKind kind, const DriveProfil
     const double t0 = x.t;
     const std::int64_t k0 = x.step;
     for (int i = 0; i < steps * factor; ++i) {
+      if ((i + 1) % kPollSteps == 0) {
+        stop.steps += static_cast<double>(kPollSteps);
+        if (stop.stop()) return std::numeric_limits<double>::quiet_NaN();
+      }
       if (!step(m, x, w) && w.fault != StepFault::none) return kInf;
       w.refine = RefineReason::none;
       x.t = t0 + static_cast<double>(x.step - k0) * h;
     }
+    stop.steps += static_cast<double>((steps * factor) % kPollSteps);
     end[pass] = std::move(x);
   }
   // Positions only: an unstable or under-resolved step shows there within one revolution,
@@ -493,16 +513,6 @@ void finish_result(const RunSetup& setup, const Workspace& ws, const State& s,
   if (hooks.progress && r.status == RunStatus::completed) hooks.progress(1.0);
 }
 
-// Polled every kPollSteps steps: reports progress; true (and status cancelled) when asked to stop.
-bool cancelled(const RunHooks& hooks, RunResult& r, double fraction) {
-  if (hooks.cancel && hooks.cancel->load(std::memory_order_relaxed)) {
-    r.status = RunStatus::cancelled;
-    return true;
-  }
-  if (hooks.progress) hooks.progress(fraction);
-  return false;
-}
-
 void diverge_at(RunResult& r, const Workspace& ws, const State& s, const std::string& element,
                 const std::string& reason, double suggested) {
   r.status = RunStatus::diverged;
@@ -513,6 +523,37 @@ void diverge_at(RunResult& r, const Workspace& ws, const State& s, const std::st
   r.divergence.suggested_dt = suggested;
 }
 
+// After `stop` said stop: the run is cancelled, or diverged on its step budget.
+void stopped(const StopCheck& stop, const Workspace& ws, const State& s, int steps_per_revolution,
+             RunResult& r) {
+  if (stop.cancel_requested()) {
+    r.status = RunStatus::cancelled;
+    return;
+  }
+  diverge_at(r, ws, s, std::string(),
+             "the step budget of " + fmt(stop.hooks.max_steps) +
+                 " steps (from the cost estimate, dt vs dt/2 checks included) is used up" +
+                 (steps_per_revolution > 0
+                      ? " at " + std::to_string(steps_per_revolution) + " steps per revolution"
+                      : std::string()) +
+                 ": the motion needs a far smaller step than estimated (an impact, a film or a "
+                 "force too stiff for the step); check the scene or give a step",
+             ws.dt);
+}
+
+// Polled every kPollSteps steps: reports progress; true (and the status set) when the run must
+// stop.
+bool cancelled(StopCheck& stop, const Workspace& ws, const State& s, int steps_per_revolution,
+               RunResult& r, double fraction) {
+  stop.steps += static_cast<double>(kPollSteps);
+  if (stop.stop()) {
+    stopped(stop, ws, s, steps_per_revolution, r);
+    return true;
+  }
+  if (stop.hooks.progress) stop.hooks.progress(fraction);
+  return false;
+}
+
 // ---- Fixed steps: central differences, leapfrog, RK4 ----
 void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const RunHooks& hooks,
                IntegratorKind kind, const RunSetup& setup, Workspace& ws, RunResult& r) {
@@ -520,6 +561,7 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
   const bool revolving = setup.revolving;
   const bool auto_dt = cfg.dt <= 0.0 && cfg.steps_per_revolution <= 0;
   const double safety = cfg.safety_factor > 0.0 ? cfg.safety_factor : 0.5;
+  StopCheck stop{hooks};
   double dt_nominal = 0.0;
   int spr = 0;
   if (!auto_dt && cfg.steps_per_revolution > 0 && revolving) {
@@ -558,7 +600,12 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
       const double length = error_length_scale(m);
       for (int it = 0; it < kPilotIterations; ++it) {
         const double err =
-            step_halving_error(m, kind, ws.drive, dt_nominal, spr, probe, length) / spr;
+            step_halving_error(m, kind, ws.drive, dt_nominal, spr, probe, length, stop) / spr;
+        if (stop.stop()) {
+          stopped(stop, ws, probe, spr, r);
+          finish_result(setup, ws, probe, hooks, r);
+          return;
+        }
         if (err <= tolerance) break;
         spr = refined_steps(spr, err, tolerance, kind);
         dt_nominal = period / spr;
@@ -628,8 +675,13 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
   bool sections_on_steps = false;  // OutputRequest::section_states: all of them so far
   auto section = [&](const State& at, double ts, std::int64_t k) {
     if (!verified && k >= verify_k) {
-      const double err =
-          step_halving_error(m, kind, ws.drive, dt_nominal, spr, at, error_length_scale(m)) / spr;
+      const double err = step_halving_error(m, kind, ws.drive, dt_nominal, spr, at,
+                                            error_length_scale(m), stop) /
+                         spr;
+      if (stop.stop()) {
+        stopped(stop, ws, at, spr, r);  // the run loop ends at its next turn
+        return;
+      }
       if (err <= tolerance || verifications >= kPilotIterations) {
         r.resolution_error = std::isfinite(err) ? err * spr : -1.0;  // over the revolution
         if (k >= final_check || verifications >= kPilotIterations) {
@@ -709,6 +761,7 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
   std::int64_t polls = 0;
   while (true) {
     // ---- termination ----
+    if (r.status != RunStatus::completed) break;  // stopped inside a check on the attractor
     if (revolving) {
       if (line.recording && s.t >= line.end_time() - kLandingTolerance * ws.dt) break;
     } else if (s.t >= t_stop_fixed - kLandingTolerance * ws.dt) {
@@ -807,7 +860,7 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
     process_sections(backed_up);
 
     if (++polls % kPollSteps == 0 &&
-        cancelled(hooks, r, revolving ? line.progress() : s.t / t_stop_fixed)) {
+        cancelled(stop, ws, s, spr, r, revolving ? line.progress() : s.t / t_stop_fixed)) {
       break;
     }
   }
@@ -826,9 +879,14 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
     const int steps = static_cast<int>(std::min(kResolutionRevolutions * kMaxStepsPerRevolution,
                                                 std::round(span / dt_nominal)));
     const double err = step_halving_error(m, kind, ws.drive, dt_nominal, std::max(1, steps),
-                                          check_start, length);
+                                          check_start, length, stop);
     r.resolution_error = std::isfinite(err) ? err : -1.0;
-    if (!(err <= kUnderResolved)) {
+    if (stop.cancel_requested()) {
+      r.status = RunStatus::cancelled;
+    } else if (stop.over_budget()) {
+      r.warnings.push_back("the final dt vs dt/2 check was not completed: the step budget of " +
+                           fmt(hooks.max_steps) + " steps is used up");
+    } else if (!(err <= kUnderResolved)) {
       const double p = method_order(kind);
       const double suggested =
           std::isfinite(err) ? dt_nominal * std::pow(0.5 * kUnderResolved / err, 1.0 / p)
@@ -917,6 +975,7 @@ void run_adaptive(const Model& m, const RunConfig& cfg, const State* start, cons
 
   int truncations = 0;
   std::int64_t polls = 0, rejected = 0;
+  StopCheck stop{hooks};
   while (true) {
     if (revolving) {
       if (line.recording && s.t >= line.end_time() - t_tol) break;
@@ -1012,7 +1071,7 @@ void run_adaptive(const Model& m, const RunConfig& cfg, const State* start, cons
       ++line.next_k;
     }
     if (++polls % kPollSteps == 0 &&
-        cancelled(hooks, r, revolving ? line.progress() : s.t / t_stop)) {
+        cancelled(stop, ws, s, 0, r, revolving ? line.progress() : s.t / t_stop)) {
       break;
     }
   }

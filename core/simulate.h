@@ -44,6 +44,10 @@ struct RunHooks {
   // minimum has been discarded, with the section state; returning true starts the recording.
   std::function<bool(int revolution, const State& at_section)> transient_done;
   double max_discard_revolutions = 0.0;  // cap when transient_done is set (0: no extension)
+  // Step budget of the run, its dt vs dt/2 checks included (0: none). Beyond it the run ends
+  // `diverged` with the budget as the reason (a step refined far below what was estimated),
+  // never runs on unbounded. The cancel flag and the budget are seen by every loop of the run.
+  double max_steps = 0.0;
 };
 
 // The initial State of a model (positions, velocities, free spins at the drive's start speed

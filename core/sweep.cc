@@ -41,9 +41,29 @@ constexpr int kLyapunovBlocks = 10;
 constexpr int kLyapunovMinWindowIntervals = 100;
 // Separation of the perturbed trajectory, in units of the length scale (physics.md §5.2(a)).
 constexpr double kLyapunovSeparation = 1e-9;
-// Cost model of estimate_cost: seconds per force evaluation and element, measured on the
-// 2-core CI machine class with the Adiletta rig (tests/bench/).
-constexpr double kSecondsPerElementEvaluation = 2.0e-8;
+// Cost model of estimate_cost: seconds per force evaluation and term (an element, a support,
+// a link, a contact, a bearing, an unbalance, a shaft node: every loop of the evaluation),
+// measured on the 2-core CI machine class (tests/bench/SCALE.md: 23-27 ns per element and
+// leapfrog step, the other terms alike).
+constexpr double kSecondsPerTermEvaluation = 2.0e-8;
+// Steps of the dt vs dt/2 checks of a fixed-step run, in revolutions of its step: the pilot and
+// the checks on the attractor (automatic), or the final 4-revolution check, each 3x its span.
+constexpr double kCheckRevolutions = 12.0;
+// A run's step budget (RunHooks::max_steps): this many times its estimated steps, at least
+// kStepBudgetFloor. Refinements of a legitimate run stay well inside (the pilot's accuracy
+// refinement of the Adiletta rig is 2-4x the stability estimate); a run that needs 20x more
+// steps than estimated ends diverged with the budget as the reason instead of running on.
+constexpr double kStepBudgetFactor = 20.0;
+constexpr double kStepBudgetFloor = 2.0e6;
+
+// The estimate of one speed (estimate_cost sums them; run_speed's step budget).
+struct SpeedCost {
+  double revolutions = 0.0;
+  double steps = 0.0;  // the run's and its checks'
+  double force_evaluations = 0.0;
+  double output_points = 0.0;
+};
+SpeedCost speed_cost(const JobDesc& job, const Model& model, double rpm);
 
 int observed_element(const JobDesc& job, const Model& m) {
   if (!job.analysis.element.empty()) return m.element_index(job.analysis.element);
@@ -109,6 +129,10 @@ SpeedResult run_speed(const JobDesc& job, const Model& m, double rpm, const Stat
 
   RunHooks hooks;
   hooks.cancel = cancel;
+  if (omega > 0.0) {
+    hooks.max_steps =
+        std::max(kStepBudgetFloor, kStepBudgetFactor * speed_cost(job, m, rpm).steps);
+  }
   std::deque<Eigen::Vector4d> window;
   int checks = 0;
   if (job.run.transient == TransientMode::converged && obs >= 0 && omega > 0.0) {
@@ -358,45 +382,71 @@ SweepResult run_sweep(const JobDesc& job, std::shared_ptr<const Model> model, in
   return result;
 }
 
-JobCost estimate_cost(const JobDesc& job, const Model& model) {
-  JobCost cost;
-  cost.speeds = static_cast<int>(job.sweep.speeds_rpm.size());
+namespace {
+
+// Terms of one force evaluation: every loop of the evaluation scales with one of these.
+double evaluation_terms(const Model& m) {
+  double shaft_nodes = 0.0;
+  for (const ShaftOperator& sh : m.shafts) shaft_nodes += static_cast<double>(sh.nodes.size());
+  return std::max(1.0, static_cast<double>(m.num_elements) +
+                           static_cast<double>(m.supports.size() + m.bending.size() +
+                                               m.torsion.size() + m.contacts.size() +
+                                               m.bearings.size() + m.unbalances.size()) +
+                           shaft_nodes);
+}
+
+SpeedCost speed_cost(const JobDesc& job, const Model& model, double rpm) {
+  SpeedCost cost;
   const double transient = job.run.transient == TransientMode::converged
                                ? std::max(job.run.max_transient_revolutions, job.run.discard_revolutions)
                                : job.run.discard_revolutions;
   const double lle = job.analysis.lyapunov ? 2.0 * (kLyapunovTransient + kLyapunovIntervals) : 0.0;
   const double safety = job.numerics.safety_factor > 0.0 ? job.numerics.safety_factor : 0.5;
   const OutputRequest& out = job.numerics.outputs;
+  const double omega = rpm_to_rad_s(rpm);
+  double spr = job.numerics.steps_per_revolution;
+  if (spr <= 0 && job.numerics.dt > 0 && omega > 0) spr = std::round(kTwoPi / omega / job.numerics.dt);
+  if (spr <= 0 && omega > 0) {
+    const StepLimits lim = estimate_step(model, omega, safety);
+    spr = std::max<double>(job.numerics.min_steps_per_revolution,
+                           std::isfinite(lim.dt) ? std::ceil(kTwoPi / omega / lim.dt) : 0.0);
+  }
+  const RunConfig cfg = speed_run_config(job, rpm);
+  const IntegratorKind kind = cfg.integrator == IntegratorKind::automatic
+                                  ? choose_integrator(model, cfg, omega).kind
+                                  : cfg.integrator;
+  const double checks = kind == IntegratorKind::dopri5 ? 0.0 : kCheckRevolutions;
+  const double revs = transient + job.run.revolutions + lle;
+  // Force evaluations per step: RK4 4, Dormand-Prince 6 (FSAL), the leapfrog family 1.
+  const double evals = kind == IntegratorKind::rk4 ? 4.0 : kind == IntegratorKind::dopri5 ? 6.0 : 1.0;
+  cost.revolutions = revs;
+  cost.steps = (revs + checks) * spr;
+  cost.force_evaluations = cost.steps * evals;
+  const double per_rev_orbit =
+      out.orbit_samples_per_revolution > 0 ? out.orbit_samples_per_revolution
+                                           : spr / std::max(1, out.orbit_decimation);
+  cost.output_points = job.run.revolutions *
+                       (static_cast<double>(out.orbit_elements.size()) * 7.0 * per_rev_orbit +
+                        static_cast<double>(out.poincare_elements.size()) * 5.0 +
+                        (out.contact_forces ? 5.0 * static_cast<double>(model.contacts.size()) * per_rev_orbit : 0.0) +
+                        (out.bearing_forces ? 4.0 * static_cast<double>(model.bearings.size()) * per_rev_orbit : 0.0));
+  return cost;
+}
+
+}  // namespace
+
+JobCost estimate_cost(const JobDesc& job, const Model& model) {
+  JobCost cost;
+  cost.speeds = static_cast<int>(job.sweep.speeds_rpm.size());
   for (double rpm : job.sweep.speeds_rpm) {
-    const double omega = rpm_to_rad_s(rpm);
-    double spr = job.numerics.steps_per_revolution;
-    if (spr <= 0 && job.numerics.dt > 0 && omega > 0) spr = std::round(kTwoPi / omega / job.numerics.dt);
-    if (spr <= 0 && omega > 0) {
-      const StepLimits lim = estimate_step(model, omega, safety);
-      spr = std::max<double>(job.numerics.min_steps_per_revolution,
-                             std::isfinite(lim.dt) ? std::ceil(kTwoPi / omega / lim.dt) : 0.0);
-    }
-    const double revs = transient + job.run.revolutions + lle;
-    const RunConfig cfg = speed_run_config(job, rpm);
-    const IntegratorKind kind = cfg.integrator == IntegratorKind::automatic
-                                    ? choose_integrator(model, cfg, omega).kind
-                                    : cfg.integrator;
-    // Force evaluations per step: RK4 4, Dormand-Prince 6 (FSAL), the leapfrog family 1.
-    const double evals = kind == IntegratorKind::rk4 ? 4.0 : kind == IntegratorKind::dopri5 ? 6.0 : 1.0;
-    cost.revolutions += revs;
-    cost.steps += revs * spr;
-    cost.force_evaluations += revs * spr * evals;
-    const double per_rev_orbit =
-        out.orbit_samples_per_revolution > 0 ? out.orbit_samples_per_revolution
-                                             : spr / std::max(1, out.orbit_decimation);
-    cost.output_points += job.run.revolutions *
-                          (static_cast<double>(out.orbit_elements.size()) * 7.0 * per_rev_orbit +
-                           static_cast<double>(out.poincare_elements.size()) * 5.0 +
-                           (out.contact_forces ? 5.0 * static_cast<double>(model.contacts.size()) * per_rev_orbit : 0.0) +
-                           (out.bearing_forces ? 4.0 * static_cast<double>(model.bearings.size()) * per_rev_orbit : 0.0));
+    const SpeedCost speed = speed_cost(job, model, rpm);
+    cost.revolutions += speed.revolutions;
+    cost.steps += speed.steps;
+    cost.force_evaluations += speed.force_evaluations;
+    cost.output_points += speed.output_points;
   }
   cost.estimated_seconds =
-      cost.force_evaluations * kSecondsPerElementEvaluation * std::max(1, model.num_elements);
+      cost.force_evaluations * kSecondsPerTermEvaluation * evaluation_terms(model);
   return cost;
 }
 

@@ -173,7 +173,11 @@ int simulate_main(int argc, char** argv) {
         {
           std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
           f << all.dump() << "\n";
-          if (!f) throw std::runtime_error("write failed");
+          f.close();  // the buffered tail is written here: check it too
+          if (!f) {
+            std::filesystem::remove(tmp);
+            throw std::runtime_error("cannot write " + tmp + ": " + std::strerror(errno));
+          }
         }
         std::filesystem::rename(tmp, *out_path);
       }

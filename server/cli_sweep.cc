@@ -1,6 +1,8 @@
 // rotordem sweep JOB.json [--rpm LIST|FROM:TO:STEP] [--out FILE.h5|FILE.json] [--threads N]
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -184,7 +186,11 @@ int sweep_main(int argc, char** argv) {
       {
         std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
         f << summary.dump(2) << "\n";
-        if (!f) throw std::runtime_error("write failed");
+        f.close();  // the buffered tail is written here: check it too
+        if (!f) {
+          std::filesystem::remove(tmp);
+          throw std::runtime_error("cannot write " + tmp + ": " + std::strerror(errno));
+        }
       }
       std::filesystem::rename(tmp, *out_path);
     }

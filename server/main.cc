@@ -24,6 +24,7 @@ Commands:
   validate FILE.json    check a scene or a job document and print every error
   modes SCENE.json      natural frequencies and mode shapes (lateral, torsion), span reduction
   serve                 start the HTTP service (job queue, worker pool, JSON and HDF5 results)
+  healthcheck           GET /livez of a running server; exit 0 on 200 (container HEALTHCHECK)
 
 Run `rotordem <command> --help` for the options of a command.
 Exit codes: 0 ok, 1 invalid input, 2 usage error, 3 run diverged, 4 output not written.
@@ -43,6 +44,7 @@ int main(int argc, char** argv) {
   if (command == "modes") return rotordem::cli::modes_main(argc, argv);
 #ifdef ROTORDEM_WITH_SERVER
   if (command == "serve") return rotordem::server::serve_main(argc, argv);
+  if (command == "healthcheck") return rotordem::server::healthcheck_main(argc, argv);
 #endif
   std::cerr << "rotordem: unknown command \"" << command << "\"\n\n" << kUsage;
   return rotordem::cli::kExitUsage;

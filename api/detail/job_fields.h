@@ -52,7 +52,8 @@ struct FieldsOf<core::OutputRequest> {
   static void visit(V& v, O& o) {
     v.field("orbit_elements", o.orbit_elements,
             {.description = "Elements whose orbit time series (t, x, y, vx, vy) is stored",
-             .name = true});
+             .name = true,
+             .unique_items = true});
     v.field("orbit_decimation", o.orbit_decimation,
             {.description = "Keep every n-th step of the orbit and force series",
              .unit = "-",
@@ -64,7 +65,9 @@ struct FieldsOf<core::OutputRequest> {
              .min = 0.0});
     v.field(
         "poincare_elements", o.poincare_elements,
-        {.description = "Elements sampled once per revolution (Poincare section)", .name = true});
+        {.description = "Elements sampled once per revolution (Poincare section)",
+         .name = true,
+         .unique_items = true});
     v.field("contact_forces", o.contact_forces,
             {.description = "Store the force series of every contact"});
     v.field("bearing_forces", o.bearing_forces,

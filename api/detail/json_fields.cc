@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <climits>
+#include <cstdio>
 #include <limits>
 
 namespace rotordem::api::detail {
@@ -251,8 +252,30 @@ bool read_value(const json& j, const std::string& pointer, std::string& out, con
     errors.push_back({pointer, "must be a non-empty string, got \"\""});
     return false;
   }
+  const bool is_name = spec.name || spec.non_empty;
+  const std::size_t max_bytes = is_name ? kMaxNameBytes : kMaxStringBytes;
+  if (s.size() > max_bytes) {
+    errors.push_back({pointer, "must be at most " + std::to_string(max_bytes) + " bytes long" +
+                                   (is_name ? " (a name)" : "") + ", got " +
+                                   std::to_string(s.size()) + " bytes"});
+    return false;
+  }
   if (spec.name && s.find_first_of("/:") != std::string::npos) {
     errors.push_back({pointer, "must be a name without '/' or ':', got " + describe_value(j)});
+    return false;
+  }
+  // NUL ends a C string (HDF5 group names, SQLite text); names carry no control characters.
+  const auto control = std::find_if(s.begin(), s.end(), [&](char ch) {
+    const auto c = static_cast<unsigned char>(ch);
+    return c == 0 || (is_name && (c < 0x20 || c == 0x7f));
+  });
+  if (control != s.end()) {
+    char code[8];
+    std::snprintf(code, sizeof code, "U+%04X", static_cast<unsigned>(static_cast<unsigned char>(*control)));
+    errors.push_back({pointer, std::string("must not contain ") +
+                                   (is_name ? "control characters" : "NUL characters") +
+                                   ", got " + code + " at byte " +
+                                   std::to_string(control - s.begin())});
     return false;
   }
   out = s;
@@ -299,7 +322,14 @@ json schema_of(bool, const Spec& /*spec*/, json& /*defs*/) { return {{"type", "b
 json schema_of(const std::string&, const Spec& spec, json& /*defs*/) {
   json out = {{"type", "string"}};
   if (spec.non_empty || spec.name) out["minLength"] = 1;
-  if (spec.name) out["pattern"] = "^[^/:]+$";
+  out["maxLength"] = spec.non_empty || spec.name ? kMaxNameBytes : kMaxStringBytes;
+  if (spec.name) {
+    out["pattern"] = "^[^/:\\u0000-\\u001f\\u007f]+$";
+  } else if (spec.non_empty) {
+    out["pattern"] = "^[^\\u0000-\\u001f\\u007f]+$";
+  } else {
+    out["pattern"] = "^[^\\u0000]*$";
+  }
   return out;
 }
 

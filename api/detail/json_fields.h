@@ -23,6 +23,7 @@
 
 #include <cmath>
 #include <initializer_list>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -54,7 +55,14 @@ struct Spec {
   bool name = false;       // strings: an object name, so no '/' and no ':' (they build
                            // HDF5 paths and the "inner:outer" pair names)
   int min_items = 0;       // arrays
+  bool unique_items = false;  // arrays: no item twice (output names: one HDF5 group each)
 };
+
+// Length limits of strings, in bytes of UTF-8 (the schemas say the same as maxLength, which
+// counts characters: equal for ASCII). They bound what one document can make the server store
+// and list (a job's name is in every GET /v1/jobs page).
+inline constexpr std::size_t kMaxNameBytes = 128;      // names (elements, links, jobs, scenes)
+inline constexpr std::size_t kMaxStringBytes = 16384;  // any other string (descriptions)
 
 template <class T>
 struct FieldsOf;
@@ -190,6 +198,18 @@ bool read_value(const json& j, const std::string& pointer, std::vector<T>& out, 
     T item{};
     ok = read_value(j[i], child_pointer(pointer, i), item, spec, errors) && ok;
     out.push_back(std::move(item));  // keeps indices aligned with the document
+  }
+  if (spec.unique_items) {
+    std::map<json, std::size_t> first;  // O(n log n): arrays may be long
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      const auto [at, inserted] = first.emplace(j[i], i);
+      if (!inserted) {
+        errors.push_back({child_pointer(pointer, i), "duplicate " + describe_value(j[i]) +
+                                                         " (also at " +
+                                                         child_pointer(pointer, at->second) + ")"});
+        ok = false;
+      }
+    }
   }
   return ok;
 }
@@ -349,6 +369,7 @@ template <class T>
 json schema_of(const std::vector<T>&, const Spec& spec, json& defs) {
   json out = {{"type", "array"}, {"items", schema_of(T{}, spec, defs)}};
   if (spec.min_items > 0) out["minItems"] = spec.min_items;
+  if (spec.unique_items) out["uniqueItems"] = true;
   return out;
 }
 

@@ -16,6 +16,7 @@ add_custom_command(
 
 add_library(rotordem_server STATIC
   config.cc
+  cpu_quota.cc
   healthcheck.cc
   job_queue.cc
   job_service.cc

@@ -13,6 +13,8 @@
 #include <thread>
 #include <type_traits>
 
+#include "server/http/cpu_quota.h"
+
 namespace rotordem::server {
 
 namespace {
@@ -272,7 +274,7 @@ void apply_config_file(const std::string& file, ServerConfig& config,
 
 int ServerConfig::effective_workers() const {
   if (workers > 0) return workers;
-  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  return available_cpus();  // the cgroup CPU quota of a container, not the host's cores
 }
 
 ConfigOutcome parse_serve_arguments(int argc, char** argv) {

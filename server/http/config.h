@@ -19,7 +19,9 @@ struct JobLimitsConfig {
   double max_revolutions = 2.0e6;      // upper bound over all speeds (estimate_cost)
   double max_steps = 2.0e10;           // upper bound over all speeds
   double max_output_points = 2.0e8;    // stored samples over all speeds (~1.6 GB of doubles)
-  double max_estimated_seconds = 0.0;  // [s] estimated run time; 0 = no limit
+  // [s] estimated run time; 0 = no limit. Half an hour by default: one job cannot hold a worker
+  // for hours unless the operator says so (the bundled 501-speed sweep is estimated well below).
+  double max_estimated_seconds = 1800.0;
 };
 
 struct ServerConfig {

@@ -141,7 +141,8 @@ JobService::JobService(JobStore& store, JobQueue& queue, WorkerPool& pool,
       pool_(pool),
       config_(config),
       jobs_dir_(std::move(jobs_dir)),
-      random_(std::random_device{}()) {}
+      random_(std::random_device{}()),
+      probe_(jobs_dir_) {}
 
 std::string JobService::new_id() {
   const std::lock_guard lock(random_mutex_);
@@ -163,6 +164,17 @@ SubmitResult JobService::submit(std::string_view body, const std::string& idempo
         make_problem("bad-request", "Idempotency-Key must be 1 to 255 visible ASCII characters");
     p.extensions["errors"] = json::array(
         {{{"header", "Idempotency-Key"}, {"message", "1 to 255 visible ASCII characters"}}});
+    out.problem = std::move(p);
+    return out;
+  }
+  // Linear before anything else: the parser, its error position and the pointer of the error
+  // would otherwise follow every level of a body of 400000 '[' (superlinear in the depth).
+  if (const auto offset = api::find_excess_nesting(body)) {
+    const api::Issue issue = api::excess_nesting_issue(*offset);
+    Problem p = make_problem("malformed-json", "the body is not accepted as JSON at byte offset " +
+                                                   std::to_string(*offset) + ": " + issue.message);
+    p.extensions["offset"] = *offset;
+    p.extensions["errors"] = issues_json({issue});
     out.problem = std::move(p);
     return out;
   }
@@ -344,8 +356,9 @@ Readiness JobService::readiness() {
   Readiness r;
   r.store_open = store_.ping();
   r.workers_running = pool_.running();
-  r.queue_not_full = !queue_.full();
   r.not_draining = !draining_;
+  r.data_dir_writable = probe_.writable(r.data_dir_reason);
+  r.queue_full = queue_.full();
   return r;
 }
 

@@ -23,6 +23,7 @@
 #include "server/http/job_store.h"
 #include "server/http/metrics.h"
 #include "server/http/problem.h"
+#include "server/http/result_files.h"
 #include "server/http/worker_pool.h"
 
 namespace rotordem::server {
@@ -38,12 +39,16 @@ struct CancelResult {
   std::optional<JobRecord> job;
 };
 
+// GET /readyz: can this server serve requests? A full queue is not a readiness failure (status
+// polls of running jobs must still be routed here); it is a 503 on submission only.
 struct Readiness {
   bool store_open = false;
   bool workers_running = false;
-  bool queue_not_full = false;
   bool not_draining = false;
-  bool ok() const { return store_open && workers_running && queue_not_full && not_draining; }
+  bool data_dir_writable = false;
+  std::string data_dir_reason;  // why not writable (no absolute path)
+  bool queue_full = false;      // reported, not a check
+  bool ok() const { return store_open && workers_running && not_draining && data_dir_writable; }
 };
 
 class JobService {
@@ -64,6 +69,8 @@ class JobService {
   nlohmann::json resource(const JobRecord& job) const;
 
   std::filesystem::path job_dir(const std::string& id) const;
+  // The data directory (DATA), for redact_paths.
+  std::filesystem::path data_dir() const { return jobs_dir_.parent_path(); }
 
   void set_draining();
   bool draining() const { return draining_; }
@@ -84,6 +91,7 @@ class JobService {
   std::atomic<bool> draining_{false};
   std::mutex random_mutex_;
   std::mt19937_64 random_;
+  DataDirectoryProbe probe_;
 };
 
 // The ISO 8601 UTC form of a Unix time in ms ("2025-01-31T12:00:00.123Z").

@@ -11,7 +11,8 @@ namespace rotordem::server {
 
 namespace {
 
-constexpr int kSchemaVersion = 1;
+// 2: `drains` (graceful re-queues, which do not count against max_attempts).
+constexpr int kSchemaVersion = 2;
 constexpr int kBusyTimeoutMs = 5000;
 
 constexpr std::array<std::pair<JobState, std::string_view>, 6> kStateNames{{
@@ -46,7 +47,8 @@ CREATE TABLE IF NOT EXISTS jobs (
   error_reason TEXT NOT NULL DEFAULT '',
   error_details TEXT NOT NULL DEFAULT '[]',
   steps INTEGER NOT NULL DEFAULT 0,
-  result_bytes INTEGER NOT NULL DEFAULT 0
+  result_bytes INTEGER NOT NULL DEFAULT 0,
+  drains INTEGER NOT NULL DEFAULT 0
 );
 CREATE INDEX IF NOT EXISTS jobs_by_state ON jobs(state, seq);
 )sql";
@@ -213,6 +215,12 @@ JobStore::JobStore(const std::filesystem::path& file) {
                                std::to_string(kSchemaVersion));
     }
     exec(kSchema);
+    bool has_drains = false;
+    {
+      Statement s(db_, "SELECT 1 FROM pragma_table_info('jobs') WHERE name = 'drains'");
+      has_drains = s.step();
+    }
+    if (!has_drains) exec("ALTER TABLE jobs ADD COLUMN drains INTEGER NOT NULL DEFAULT 0");
     exec(("PRAGMA user_version=" + std::to_string(kSchemaVersion)).c_str());
   } catch (...) {
     sqlite3_close(db_);
@@ -361,9 +369,10 @@ bool JobStore::requeue(const std::string& id) {
                        "WHERE id = ?2 AND state = 'cancelling'");
   cancelling.bind(1, now).bind(2, id);
   if (cancelling.run() == 1) return true;
+  // A graceful stop: the attempt it used is not an interruption (max_attempts counts crashes).
   Statement running(db_,
                     "UPDATE jobs SET state = 'queued', started_ms = 0, updated_ms = ?1, "
-                    "current_speed_rpm = NULL, eta_s = NULL "
+                    "current_speed_rpm = NULL, eta_s = NULL, drains = drains + 1 "
                     "WHERE id = ?2 AND state = 'running'");
   running.bind(1, now).bind(2, id);
   return running.run() == 1;
@@ -429,9 +438,10 @@ RecoveryReport JobStore::recover(int max_attempts) {
       Statement s(db_,
                   "UPDATE jobs SET state = 'failed', finished_ms = ?1, updated_ms = ?1, "
                   "current_speed_rpm = NULL, eta_s = NULL, error_reason = "
-                  "'the server stopped (crash or kill) while running this job ' || attempts || "
-                  "' times; it is not run again (max_attempts ' || ?2 || ')' "
-                  "WHERE state = 'running' AND attempts >= ?2");
+                  "'the server stopped (crash or kill) while running this job ' || "
+                  "(attempts - drains) || ' times; it is not run again (max_attempts ' || ?2 || "
+                  "'; graceful drains do not count)' "
+                  "WHERE state = 'running' AND attempts - drains >= ?2");
       s.bind(1, now).bind(2, max_attempts);
       report.failed = s.run();
     }

@@ -118,13 +118,15 @@ class JobStore {
   void set_progress(const std::string& id, const JobProgress& progress);
   // running | cancelling -> outcome.state. False if the job was in neither state.
   bool finish(const std::string& id, const JobOutcome& outcome);
-  // Drain: running -> queued (started cleared); cancelling -> cancelled. False otherwise.
+  // Drain: running -> queued (started cleared, drains + 1: not an interruption for
+  // max_attempts); cancelling -> cancelled. False otherwise.
   bool requeue(const std::string& id);
   // queued -> cancelled; running -> cancelling; cancelling/cancelled unchanged.
   CancelOutcome cancel(const std::string& id);
   // Deletes a finished job's record.
   RemoveOutcome remove(const std::string& id);
-  // At start-up: running -> queued (or failed once max_attempts runs were interrupted);
+  // At start-up: running -> queued (or failed once max_attempts runs were interrupted by a
+  // crash or kill: attempts - drains);
   // cancelling -> cancelled; returns what is queued.
   RecoveryReport recover(int max_attempts);
   std::vector<std::string> all_ids();

@@ -42,9 +42,13 @@ const std::vector<ProblemType>& problem_types() {
        "The server's job queue is full: retry after `Retry-After` seconds."},
       {"shutting-down", 503, "Server shutting down",
        "The server is draining (SIGTERM) and takes no new jobs; retry on its next start."},
+      {"too-many-connections", 503, "Too many connections",
+       "The server holds as many connections as its descriptor limit allows and none is idle; "
+       "retry after `Retry-After` seconds."},
       {"not-ready", 503, "Not ready",
-       "GET /readyz: the job store is closed, the workers are not running or the queue is full; "
-       "`checks` says which."},
+       "GET /readyz: the job store is closed, the workers are not running, the server is "
+       "draining or the data directory cannot take results (read-only, full); `checks` says "
+       "which. A full queue is not a readiness failure (submissions get `queue-full`)."},
       {"internal-error", 500, "Internal server error",
        "A bug or an I/O failure on the server; `detail` has the reason."},
   };

@@ -3,6 +3,7 @@
 #include <H5Cpp.h>
 #include <fcntl.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -10,6 +11,8 @@
 #include <cerrno>
 #include <charconv>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <mutex>
 #include <stdexcept>
 #include <system_error>
@@ -378,6 +381,106 @@ std::variant<NoRange, ByteRange, RangeUnsatisfiable> parse_range(std::string_vie
   }
   if (first >= size) return RangeUnsatisfiable{};
   return ByteRange{first, std::min(last, size - 1)};
+}
+
+DataDirectoryProbe::DataDirectoryProbe(fs::path jobs_dir) : jobs_dir_(std::move(jobs_dir)) {}
+
+bool DataDirectoryProbe::writable(std::string& reason) {
+  const std::lock_guard lock(mutex_);
+  const auto now = std::chrono::steady_clock::now();
+  if (!checked_ ||
+      std::chrono::duration<double>(now - *checked_).count() >= kProbeIntervalSeconds) {
+    reason_.clear();
+    writable_ = probe(reason_);
+    checked_ = now;
+  }
+  reason = reason_;
+  return writable_;
+}
+
+void DataDirectoryProbe::note_failure() {
+  const std::lock_guard lock(mutex_);
+  checked_.reset();
+}
+
+bool DataDirectoryProbe::probe(std::string& reason) const {
+  struct statvfs fs_info {};
+  if (::statvfs(jobs_dir_.c_str(), &fs_info) != 0) {
+    reason = std::string("the data directory cannot be examined: ") + std::strerror(errno);
+    return false;
+  }
+  if ((fs_info.f_flag & ST_RDONLY) != 0) {
+    reason = "the data directory is on a read-only file system";
+    return false;
+  }
+  const auto free_bytes = static_cast<std::uint64_t>(fs_info.f_bavail) * fs_info.f_frsize;
+  if (free_bytes < kMinFreeBytes) {
+    reason = "the data directory has " + std::to_string(free_bytes) + " bytes free, less than " +
+             std::to_string(kMinFreeBytes) + " (results cannot be written)";
+    return false;
+  }
+  const fs::path file = jobs_dir_ / ".probe";
+  const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+  if (fd < 0) {
+    reason = std::string("the data directory is not writable: ") + std::strerror(errno);
+    return false;
+  }
+  const char byte = 'x';
+  const bool ok = ::write(fd, &byte, 1) == 1 && ::fsync(fd) == 0;
+  const int saved = errno;
+  ::close(fd);
+  ::unlink(file.c_str());
+  if (!ok) {
+    reason = std::string("the data directory is not writable: ") + std::strerror(saved);
+    return false;
+  }
+  return true;
+}
+
+std::string check_result_file(const fs::path& file, std::int64_t expected_bytes) {
+  const std::string name = file.filename().string();
+  std::error_code ec;
+  const auto size = fs::file_size(file, ec);
+  if (ec) return name + " is missing (" + ec.message() + ")";
+  if (name == kResultFileName) {
+    static constexpr char kSignature[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
+    if (expected_bytes > 0 && size != static_cast<std::uintmax_t>(expected_bytes)) {
+      return name + " has " + std::to_string(size) + " bytes, the job wrote " +
+             std::to_string(expected_bytes) + " (truncated or replaced)";
+    }
+    char head[sizeof kSignature] = {};
+    std::ifstream in(file, std::ios::binary);
+    if (!in.read(head, sizeof head) || std::memcmp(head, kSignature, sizeof head) != 0) {
+      return name + " does not start with the HDF5 signature (damaged)";
+    }
+    return {};
+  }
+  std::ifstream in(file, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in.good() && !in.eof()) return name + " cannot be read";
+  const nlohmann::json doc = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (!doc.is_object()) return name + " is not a JSON object (damaged)";
+  return {};
+}
+
+std::string redact_paths(std::string text, const fs::path& data_dir) {
+  std::vector<std::string> prefixes;
+  std::error_code ec;
+  const fs::path absolute = fs::absolute(data_dir, ec);
+  if (!ec) prefixes.push_back(absolute.lexically_normal().string());
+  const fs::path canonical = fs::weakly_canonical(data_dir, ec);
+  if (!ec) prefixes.push_back(canonical.string());
+  // Longest first: a prefix of another is replaced after it.
+  std::sort(prefixes.begin(), prefixes.end(),
+            [](const std::string& a, const std::string& b) { return a.size() > b.size(); });
+  for (std::string prefix : prefixes) {
+    while (prefix.size() > 1 && prefix.back() == '/') prefix.pop_back();
+    if (prefix.empty() || prefix == "." || prefix == "/") continue;
+    for (auto at = text.find(prefix); at != std::string::npos; at = text.find(prefix, at + 4)) {
+      text.replace(at, prefix.size(), "DATA");
+    }
+  }
+  return text;
 }
 
 }  // namespace rotordem::server

@@ -8,8 +8,10 @@
 // thread-safe, so every read holds api::hdf5_mutex() (as the writers do).
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -74,5 +76,38 @@ struct RangeUnsatisfiable {};
 struct NoRange {};
 std::variant<NoRange, ByteRange, RangeUnsatisfiable> parse_range(std::string_view header,
                                                                  std::uint64_t size);
+
+// Whether the data directory can take a job's files: not read-only, at least kMinFreeBytes
+// free, and a small file can be created, written, fsynced and removed (DATA/jobs/.probe). The
+// answer is kept for kProbeInterval, so that GET /readyz stays cheap; after a failed write
+// (note_failure) the next check probes again at once.
+class DataDirectoryProbe {
+ public:
+  static constexpr std::uint64_t kMinFreeBytes = std::uint64_t{16} << 20;
+  static constexpr double kProbeIntervalSeconds = 2.0;
+
+  explicit DataDirectoryProbe(std::filesystem::path jobs_dir);
+  // True when writable; else false and `reason` (no absolute path in it).
+  bool writable(std::string& reason);
+  void note_failure();
+
+ private:
+  bool probe(std::string& reason) const;
+
+  const std::filesystem::path jobs_dir_;
+  std::mutex mutex_;
+  std::optional<std::chrono::steady_clock::time_point> checked_;
+  bool writable_ = false;
+  std::string reason_;
+};
+
+// Checks a finished job's result file before it is served: an HDF5 file of the size the job
+// recorded (`expected_bytes`, when > 0) starting with the HDF5 signature; a summary that is a
+// JSON object. Empty when it is sound, else why not (no absolute path in it).
+std::string check_result_file(const std::filesystem::path& file, std::int64_t expected_bytes);
+
+// `text` with every occurrence of the data directory's absolute path (and of `data_dir` as
+// given) replaced by "DATA": error messages that reach clients never name server paths.
+std::string redact_paths(std::string text, const std::filesystem::path& data_dir);
 
 }  // namespace rotordem::server

@@ -201,7 +201,8 @@ Reply Router::handle(const Request& request) const {
     Reply reply;
     reply.route = "error";
     const std::string target(request.target());
-    reply.message = problem_response(make_problem("internal-error", e.what()),
+    reply.message = problem_response(
+        make_problem("internal-error", redact_paths(e.what(), jobs_.data_dir())),
                                      target.substr(0, target.find('?')), request.version(), false);
     return reply;
   }
@@ -349,8 +350,9 @@ Reply Router::file_reply(const Context& c, const fs::path& file, std::string_vie
   try {
     etag = file_etag(file, size);
   } catch (const std::exception& e) {
-    return problem_reply(
-        c, make_problem("internal-error", "the result file is missing: " + std::string(e.what())));
+    return problem_reply(c, make_problem("internal-error",
+                                         "the result file " + file.filename().string() +
+                                             " is missing: " + redact_paths(e.what(), jobs_.data_dir())));
   }
   const auto header = [&](auto& res) {
     res.set(http::field::server, "rotordem/" + std::string(api::rotordem_version()));
@@ -433,6 +435,17 @@ std::variant<JobRecord, Reply> Router::find_job(const Context& c, bool succeeded
   return std::move(*job);
 }
 
+// A succeeded job whose file is gone or damaged on disk: never served as 200.
+Reply Router::damaged_result(const Context& c, const JobRecord& job,
+                             const std::string& damage) const {
+  log_line("job " + job.id + ": result not served: " + damage);
+  Problem p = make_problem("internal-error", "the result of job " + job.id +
+                                                 " cannot be served: " + damage +
+                                                 "; the server's data directory lost it");
+  p.extensions["job"] = "/v1/jobs/" + job.id;
+  return problem_reply(c, p);
+}
+
 Reply Router::livez(const Context& c) const {
   return json_reply(c, http::status::ok, {{"status", "ok"}});
 }
@@ -441,15 +454,22 @@ Reply Router::readyz(const Context& c) const {
   const Readiness r = jobs_.readiness();
   const json checks = {{"store_open", r.store_open},
                        {"workers_running", r.workers_running},
-                       {"queue_not_full", r.queue_not_full},
-                       {"not_draining", r.not_draining}};
-  if (r.ok()) return json_reply(c, http::status::ok, {{"status", "ready"}, {"checks", checks}});
+                       {"not_draining", r.not_draining},
+                       {"data_dir_writable", r.data_dir_writable}};
+  // Informational: a full queue refuses submissions (503 queue-full), not status polls.
+  const json queue = {{"full", r.queue_full}};
+  if (r.ok()) {
+    return json_reply(c, http::status::ok,
+                      {{"status", "ready"}, {"checks", checks}, {"queue", queue}});
+  }
   std::string failing;
   for (const auto& [name, ok] : checks.items()) {
     if (!ok.get<bool>()) failing += (failing.empty() ? "" : ", ") + name;
   }
+  if (!r.data_dir_writable) failing += " (" + r.data_dir_reason + ")";
   Problem p = make_problem("not-ready", "not ready: " + failing);
   p.extensions["checks"] = checks;
+  p.extensions["queue"] = queue;
   p.headers.emplace_back("Retry-After", std::to_string(config_.retry_after_s));
   return problem_reply(c, p);
 }
@@ -626,14 +646,22 @@ Reply Router::result(const Context& c) const {
   auto found = find_job(c, true);
   if (auto* reply = std::get_if<Reply>(&found)) return std::move(*reply);
   const JobRecord& job = std::get<JobRecord>(found);
-  return file_reply(c, jobs_.job_dir(job.id) / kSummaryFileName, kJson, {}, false);
+  const fs::path file = jobs_.job_dir(job.id) / kSummaryFileName;
+  if (const std::string damage = check_result_file(file, 0); !damage.empty()) {
+    return damaged_result(c, job, damage);
+  }
+  return file_reply(c, file, kJson, {}, false);
 }
 
 Reply Router::result_h5(const Context& c) const {
   auto found = find_job(c, true);
   if (auto* reply = std::get_if<Reply>(&found)) return std::move(*reply);
   const JobRecord& job = std::get<JobRecord>(found);
-  return file_reply(c, jobs_.job_dir(job.id) / kResultFileName, kHdf5,
+  const fs::path file = jobs_.job_dir(job.id) / kResultFileName;
+  if (const std::string damage = check_result_file(file, job.result_bytes); !damage.empty()) {
+    return damaged_result(c, job, damage);
+  }
+  return file_reply(c, file, kHdf5,
                     "attachment; filename=\"" + download_name(job) + "\"", true);
 }
 
@@ -684,7 +712,11 @@ Reply Router::series(const Context& c) const {
     }
   }
   if (!errors.empty()) return problem_reply(c, bad_parameters(errors));
-  const SliceResult slice = read_series_slice(jobs_.job_dir(job.id) / kResultFileName, request);
+  const fs::path file = jobs_.job_dir(job.id) / kResultFileName;
+  if (const std::string damage = check_result_file(file, job.result_bytes); !damage.empty()) {
+    return damaged_result(c, job, damage);
+  }
+  const SliceResult slice = read_series_slice(file, request);
   if (!slice.body) return problem_reply(c, make_problem("not-found", slice.not_found));
   json body = *slice.body;
   body["job"] = job.id;

@@ -72,6 +72,7 @@ class Router {
                    bool ranges) const;
   // The job, or a 404 reply; with `succeeded`, a 409 reply unless the job has succeeded.
   std::variant<JobRecord, Reply> find_job(const Context& c, bool succeeded) const;
+  Reply damaged_result(const Context& c, const JobRecord& job, const std::string& damage) const;
 
   JobService& jobs_;
   Metrics& metrics_;

@@ -3,6 +3,7 @@
 #include <H5Cpp.h>
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -102,6 +103,14 @@ int run_server(const ServerConfig& config) {
   Router router(service, metrics, config);
   net::thread_pool handlers(static_cast<std::size_t>(config.handler_threads));
   SessionContext context{router, metrics, config, handlers};
+  {
+    struct rlimit limit {};
+    const std::uint64_t descriptors =
+        ::getrlimit(RLIMIT_NOFILE, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY
+            ? static_cast<std::uint64_t>(limit.rlim_cur)
+            : std::uint64_t{1} << 20;
+    context.connections.set_max(connection_cap(descriptors));
+  }
 
   net::io_context ioc(config.io_threads);
   // Registered before the address is printed: a signal from then on is queued for the handler
@@ -122,7 +131,8 @@ int run_server(const ServerConfig& config) {
   listener->run();
   const std::string bound = endpoint_text(listener->local_endpoint());
   log_line("listening on http://" + bound + " with " + std::to_string(pool.size()) +
-           " workers, queue of " + std::to_string(config.queue_size));
+           " workers, queue of " + std::to_string(config.queue_size) + ", at most " +
+           std::to_string(context.connections.max()) + " connections");
   std::cout << "rotordem serve: listening on http://" << bound << std::endl;
 
   // SIGTERM/SIGINT: stop accepting, refuse new jobs, let the workers drain, answer the

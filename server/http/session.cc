@@ -2,6 +2,7 @@
 
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/post.hpp>
+#include <algorithm>
 #include <chrono>
 #include <optional>
 #include <string>
@@ -28,6 +29,12 @@ class Session : public std::enable_shared_from_this<Session> {
  public:
   Session(tcp::socket&& socket, SessionContext& context)
       : stream_(std::move(socket)), context_(context) {}
+  ~Session() {
+    leave_idle();
+    context_.connections.closed();
+  }
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
 
   void run() {
     net::dispatch(stream_.get_executor(),
@@ -42,12 +49,25 @@ class Session : public std::enable_shared_from_this<Session> {
       return;
     }
     stream_.expires_after(seconds(context_.config.idle_timeout_s));
+    // Idle: may be shed for a new connection at the cap (closed on this session's strand).
+    idle_ticket_ = context_.connections.enter_idle(
+        [weak = weak_from_this(), executor = stream_.get_executor()] {
+          net::post(executor, [weak] {
+            if (auto self = weak.lock()) self->close();
+          });
+        });
     stream_.async_read_some(buffer_.prepare(kFirstReadBytes),
                             [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+                              self->leave_idle();
                               if (ec) return self->close();
                               self->buffer_.commit(n);
                               self->read_header();
                             });
+  }
+
+  void leave_idle() {
+    if (idle_ticket_ != 0) context_.connections.leave_idle(idle_ticket_);
+    idle_ticket_ = 0;
   }
 
   void read_header() {
@@ -218,9 +238,72 @@ class Session : public std::enable_shared_from_this<Session> {
   Clock::time_point started_;
   bool lingering_ = false;
   std::size_t lingered_ = 0;
+  std::uint64_t idle_ticket_ = 0;  // while waiting for a request (Connections)
 };
 
+// At the cap with nothing idle: a fixed 503, written without waiting, then the socket closes.
+void refuse(tcp::socket& socket, int retry_after_s) {
+  const std::string body =
+      "{\"type\": \"/v1/problems/too-many-connections\", \"title\": \"Too many connections\", "
+      "\"status\": 503, \"detail\": \"the server has as many connections as it serves; retry "
+      "later\"}";
+  const std::string response = "HTTP/1.1 503 Service Unavailable\r\nContent-Type: "
+                               "application/problem+json\r\nRetry-After: " +
+                               std::to_string(retry_after_s) +
+                               "\r\nConnection: close\r\nContent-Length: " +
+                               std::to_string(body.size()) + "\r\n\r\n" + body;
+  beast::error_code ec;
+  socket.non_blocking(true, ec);
+  if (!ec) socket.write_some(net::buffer(response), ec);
+  socket.shutdown(tcp::socket::shutdown_both, ec);
+  socket.close(ec);
+}
+
 }  // namespace
+
+int Connections::open() const {
+  const std::lock_guard lock(mutex_);
+  return open_;
+}
+
+bool Connections::admit() {
+  std::function<void()> shed;
+  {
+    const std::lock_guard lock(mutex_);
+    if (max_ > 0 && open_ >= max_) {
+      if (idle_.empty()) return false;
+      shed = std::move(idle_.begin()->second);
+      idle_.erase(idle_.begin());
+    }
+    ++open_;  // the shed one is counted until it has closed
+  }
+  if (shed) shed();
+  return true;
+}
+
+void Connections::closed() {
+  const std::lock_guard lock(mutex_);
+  --open_;
+}
+
+std::uint64_t Connections::enter_idle(std::function<void()> shed) {
+  const std::lock_guard lock(mutex_);
+  const std::uint64_t ticket = next_ticket_++;
+  idle_.emplace(ticket, std::move(shed));
+  return ticket;
+}
+
+void Connections::leave_idle(std::uint64_t ticket) {
+  const std::lock_guard lock(mutex_);
+  idle_.erase(ticket);
+}
+
+int connection_cap(std::uint64_t descriptor_limit) {
+  const std::uint64_t usable =
+      descriptor_limit > 2 * kReservedDescriptors ? descriptor_limit - kReservedDescriptors
+                                                  : descriptor_limit / 2;
+  return static_cast<int>(std::clamp<std::uint64_t>(usable / 2, 1, kMaxConnections));
+}
 
 Listener::Listener(net::io_context& ioc, const tcp::endpoint& endpoint, SessionContext& context,
                    beast::error_code& ec)
@@ -263,6 +346,13 @@ void Listener::on_accept(beast::error_code ec, tcp::socket socket) {
     backoff_.async_wait([self = shared_from_this()](beast::error_code e) {
       if (!e) self->accept();
     });
+    return;
+  }
+  if (!context_.connections.admit()) {
+    log_line("connection refused: " + std::to_string(context_.connections.max()) +
+             " connections open, none idle");
+    refuse(socket, context_.config.retry_after_s);
+    accept();
     return;
   }
   beast::error_code ignored;

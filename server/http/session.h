@@ -12,6 +12,11 @@
 //                   a stalled reader is dropped)
 // A request that cannot be read whole is answered with a problem, then the connection is
 // closed after discarding what the client still sends (so that it can read the answer).
+//
+// Connections are capped below the descriptor limit (Connections): at the cap, the connection
+// that has waited longest for its next request is closed to admit the new one (idle keep-alive
+// clients reconnect; /livez keeps answering under a flood of idle connections); when none is
+// idle, the new connection gets a 503 with Retry-After and is closed.
 #pragma once
 
 #include <atomic>
@@ -19,7 +24,11 @@
 #include <boost/asio/steady_timer.hpp>
 #include <boost/asio/strand.hpp>
 #include <boost/asio/thread_pool.hpp>
+#include <cstdint>
+#include <functional>
+#include <map>
 #include <memory>
+#include <mutex>
 
 #include "server/http/config.h"
 #include "server/http/http_types.h"
@@ -28,12 +37,42 @@
 
 namespace rotordem::server {
 
+class Connections {
+ public:
+  void set_max(int max) { max_ = max; }
+  int max() const { return max_; }
+  int open() const;
+  // A connection was accepted: true when it may be served (an idle one may have been shed for
+  // it), false at the cap with nothing idle.
+  bool admit();
+  void closed();
+  // While a session waits for the first byte of a request: `shed` (which closes it on its own
+  // strand) may be called to make room. Returns the ticket for leave_idle.
+  std::uint64_t enter_idle(std::function<void()> shed);
+  void leave_idle(std::uint64_t ticket);
+
+ private:
+  mutable std::mutex mutex_;
+  int max_ = 0;  // 0: no cap
+  int open_ = 0;
+  std::uint64_t next_ticket_ = 1;
+  std::map<std::uint64_t, std::function<void()>> idle_;  // oldest ticket first
+};
+
+// The cap on connections for a descriptor limit: half of what the limit leaves after a
+// reserve for the store, result files and HDF5 (a download holds a socket and a file), at
+// most kMaxConnections.
+inline constexpr int kReservedDescriptors = 64;
+inline constexpr int kMaxConnections = 10000;
+int connection_cap(std::uint64_t descriptor_limit);
+
 struct SessionContext {
   const Router& router;
   Metrics& metrics;
   const ServerConfig& config;
   net::thread_pool& handlers;
   std::atomic<int> requests_in_flight{0};  // read, not yet answered (the drain waits on it)
+  Connections connections;
 };
 
 class Listener : public std::enable_shared_from_this<Listener> {

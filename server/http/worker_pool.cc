@@ -10,6 +10,7 @@
 #include "api/job_json.h"
 #include "api/sweep_output.h"
 #include "core/sweep.h"
+#include "server/http/cpu_quota.h"
 #include "server/http/log.h"
 #include "server/http/problem.h"
 #include "server/http/result_files.h"
@@ -155,7 +156,8 @@ void WorkerPool::run_one(const std::string& id, RunningJob& running) {
         log_line("job " + id + ": progress not recorded: " + e.what());
       }
     };
-    result = core::run_sweep(job, loaded.model, config_.threads_per_job, hooks);
+    const int threads = config_.threads_per_job > 0 ? config_.threads_per_job : available_cpus();
+    result = core::run_sweep(job, loaded.model, threads, hooks);
     outcome.steps = total_steps(result);
     metrics_.add_steps(outcome.steps);
     if (result.cancelled) {
@@ -179,7 +181,11 @@ void WorkerPool::run_one(const std::string& id, RunningJob& running) {
     }
   } catch (const std::exception& e) {
     outcome.state = JobState::failed;
-    outcome.error_reason = std::string("the job failed while running: ") + e.what();
+    // Clients see the reason: no absolute server path in it ("DATA/jobs/<id>/...").
+    outcome.error_reason = std::string("the job failed while running: ") +
+                           redact_paths(e.what(), jobs_dir_.parent_path());
+    std::error_code ignored;
+    fs::remove_all(job_directory(jobs_dir_, id), ignored);  // a part written is no result
   } catch (...) {
     outcome.state = JobState::failed;
     outcome.error_reason = "the job failed while running: unknown exception";

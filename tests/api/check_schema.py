@@ -44,6 +44,13 @@ def error_pointers(error):
         return [f"{at}/{key}" for key in error.instance if key not in known]
     if error.validator == "required" and isinstance(error.instance, dict):
         return [f"{at}/{key}" for key in error.validator_value if key not in error.instance]
+    if error.validator == "uniqueItems" and isinstance(error.instance, list):
+        seen, dups = [], []
+        for i, item in enumerate(error.instance):
+            if item in seen:
+                dups.append(f"{at}/{i}")
+            seen.append(item)
+        return dups or [at]
     return [at]
 
 

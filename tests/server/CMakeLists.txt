@@ -27,6 +27,7 @@ set(_rotordem_server_tests
   concurrency 240 1
   restart 240 1
   drain 240 1
+  faults 360 1
 )
 while(_rotordem_server_tests)
   list(POP_FRONT _rotordem_server_tests name timeout serial)
@@ -41,3 +42,10 @@ add_test(NAME server_readme_examples
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples_test.sh $<TARGET_FILE:rotordem>
           ${PROJECT_SOURCE_DIR} ${ROTORDEM_SERVER_TEST_PYTHON})
 set_tests_properties(server_readme_examples PROPERTIES TIMEOUT 240 LABELS server)
+
+# C++ unit tests of server pieces that need no socket (the cgroup CPU quota parser).
+include(GoogleTest)
+add_executable(server_unit_tests cpu_quota_test.cc)
+target_link_libraries(server_unit_tests PRIVATE rotordem_server GTest::gtest_main
+  rotordem_warnings)
+gtest_discover_tests(server_unit_tests PROPERTIES LABELS unit)

@@ -101,10 +101,11 @@ class CliTest(ServerTest):
         self.assertEqual(s.stop(), 0)
 
     def test_healthcheck(self):
+        # The Dockerfile's HEALTHCHECK runs exactly this command: it must be dispatched.
         probe = subprocess.run([harness.BINARY, "healthcheck", "--help"], capture_output=True,
                                timeout=30)
-        if b"unknown command" in probe.stderr:
-            self.skipTest("this rotordem does not dispatch `healthcheck` to the server yet")
+        self.assertEqual(probe.returncode, 0, probe)
+        self.assertIn(b"Usage: rotordem healthcheck", probe.stdout)
         s = self.server("--workers", "1")
         ok = subprocess.run([harness.BINARY, "healthcheck", "--listen", "127.0.0.1:%d" % s.port],
                             capture_output=True, timeout=30)

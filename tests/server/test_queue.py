@@ -1,5 +1,5 @@
-"""The bounded queue and the worker pool: a full queue is 503 with Retry-After (and /readyz says
-so), cancelling a queued and a running job, and the metrics that show it."""
+"""The bounded queue and the worker pool: a full queue is 503 with Retry-After on submission
+(/readyz stays 200 and reports it), cancelling a queued and a running job, and the metrics that show it."""
 
 import re
 import unittest
@@ -31,11 +31,12 @@ class QueueTest(ServerTest):
         full = s.submit(harness.long_job("refused"))
         p = self.assertProblem(full, 503, "queue-full")
         self.assertEqual(full.headers["retry-after"], str(RETRY_AFTER))
+        # Readiness is "can serve requests": a full queue refuses submissions only, so that a
+        # load balancer keeps routing the status polls of the running job here.
         ready = s.get("/readyz")
-        p = self.assertProblem(ready, 503, "not-ready")
-        self.assertFalse(p["checks"]["queue_not_full"])
-        self.assertTrue(p["checks"]["workers_running"])
-        self.assertEqual(ready.headers["retry-after"], str(RETRY_AFTER))
+        self.assertEqual(ready.status, 200, ready)
+        self.assertTrue(ready.json()["queue"]["full"])
+        self.assertTrue(all(ready.json()["checks"].values()), ready)
 
         m = s.get("/metrics")
         self.assertEqual(m.status, 200)
