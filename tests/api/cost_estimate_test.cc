@@ -20,8 +20,8 @@
 
 #include "api/job_json.h"
 #include "api/scene_json.h"
-#include "core/simulate.h"
-#include "core/sweep.h"
+#include "core/run/simulate.h"
+#include "core/study/sweep.h"
 #include "tests/api/test_util.h"
 
 namespace rotordem::api {
