@@ -102,7 +102,7 @@ int run_server(const ServerConfig& config) {
   JobService service(store, queue, pool, config, jobs_dir);
   Router router(service, metrics, config);
   net::thread_pool handlers(static_cast<std::size_t>(config.handler_threads));
-  SessionContext context{router, metrics, config, handlers};
+  SessionContext context{router, metrics, config, handlers, {0}, {}};
   {
     struct rlimit limit {};
     const std::uint64_t descriptors =

@@ -118,7 +118,7 @@ json runaway_scene() {
              {"support", {{"kind", "free"}}}}}},
           {"unbalances",
            {{{"element", "rotor"}, {"mass", 0.01}, {"eccentricity", 0.001}, {"phase", 0.0}}}},
-          {"gravity", {0.0, -1.0e12}},
+          {"gravity", {0.0, -1.0e20}},
           {"drive", {{"speed_rpm", 3000.0}}}};
 }
 

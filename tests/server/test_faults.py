@@ -61,7 +61,7 @@ def runaway_job(name="runaway"):
         ],
         "unbalances": [{"element": "rotor", "mass": 0.01, "eccentricity": 0.001,
                         "phase": 0.0}],
-        "gravity": [0.0, -1.0e12],
+        "gravity": [0.0, -1.0e20],
         "drive": {"speed_rpm": 3000.0},
     }
     return {"name": name, "scene": scene,
@@ -235,17 +235,16 @@ class CrashBudgetTest(ServerTest):
         job_id = s.submit(harness.long_job("drained")).json()["id"]
         s.wait_for(job_id, ("running",))
         self.assertEqual(s.stop(signal.SIGTERM), 0)            # drain 1
-        for _ in range(1):
-            s = self.server(*args)
-            s.wait_for(job_id, ("running",))
-            self.assertEqual(s.stop(signal.SIGTERM), 0)        # drain 2
+        s = self.server(*args)
+        s.wait_for(job_id, ("running",))
+        self.assertEqual(s.stop(signal.SIGTERM), 0)            # drain 2
         s = self.server(*args)
         s.wait_for(job_id, ("running",))
         s.process.send_signal(signal.SIGKILL)                  # crash 1
         s.process.wait(10)
         s = self.server(*args)
-        j = s.wait_for(job_id, ("running", "queued", "failed"))
-        self.assertNotEqual(j["state"], "failed", j)
+        j = s.wait_for(job_id, ("running", "failed"))
+        self.assertEqual(j["state"], "running", j)
         self.assertEqual(j["attempts"], 4, j)
         self.assertEqual(integrity(s), "ok")
 
@@ -327,29 +326,45 @@ class DiskTest(ServerTest):
         self.assertEqual(s.stop(), 0)
         self.assertNotIn("Segmentation", s.log_text())
 
+    def read_only(self, directory):
+        """`directory` read-only from now on: a read-only bind mount over itself (a remount of
+        the tmpfs would be refused while the server holds the store open for writing)."""
+        for args in (["mount", "--bind", directory, directory],
+                     ["mount", "-o", "remount,bind,ro", directory]):
+            r = subprocess.run(args, capture_output=True, timeout=30)
+            self.assertEqual(r.returncode, 0, r)
+
     def test_read_only_data_directory(self):
         s = self.disk_server()
         done = s.submit(adiletta_job("before")).json()["id"]
         self.assertEqual(s.wait_finished(done)["state"], "succeeded")
-        r = subprocess.run(["mount", "-o", "remount,ro", self.disk], capture_output=True,
-                           timeout=30)
-        self.assertEqual(r.returncode, 0, r)
-        p = self.assertProblem(wait_ready(s, False), 503, "not-ready")
-        self.assertIn("read-only", p["detail"])
-        # Finished results are still served; a submission is an error, not a crash.
-        self.assertEqual(s.get("/v1/jobs/%s/result.h5" % done).status, 200)
-        sub = s.submit(adiletta_job("refused"))
-        self.assertGreaterEqual(sub.status, 400, sub)
-        self.assertNotIn(self.tmp, sub.body.decode())
-        self.assertTrue(s.alive())
+        jobs = os.path.join(s.data_dir, "jobs")
+        self.read_only(jobs)
+        try:
+            p = self.assertProblem(wait_ready(s, False), 503, "not-ready")
+            self.assertIn("read-only", p["detail"])
+            # Finished results are still served; a job that cannot write fails with the reason.
+            self.assertEqual(s.get("/v1/jobs/%s/result.h5" % done).status, 200)
+            job_id = s.submit(adiletta_job("refused")).json()["id"]
+            j = s.wait_finished(job_id)
+            self.assertEqual(j["state"], "failed", j)
+            self.assertIn("Read-only file system", j["error"]["reason"])
+            self.assertNotIn(self.tmp, json.dumps(j))
+            self.assertTrue(s.alive())
+        finally:
+            unmount(jobs)
+        self.assertEqual(wait_ready(s, True).status, 200)
         self.assertEqual(s.stop(), 0)
-        # Starting on a read-only directory: exit 1 with a message.
-        start = subprocess.run([harness.BINARY, "serve", "--listen", "127.0.0.1:0", "--data",
-                                os.path.join(self.disk, "data")], capture_output=True,
-                               timeout=30, stdin=subprocess.DEVNULL)
+        # Starting on a read-only data directory: exit 1 with a message.
+        self.read_only(s.data_dir)
+        try:
+            start = subprocess.run([harness.BINARY, "serve", "--listen", "127.0.0.1:0", "--data",
+                                    s.data_dir], capture_output=True, timeout=30,
+                                   stdin=subprocess.DEVNULL)
+        finally:
+            unmount(s.data_dir)
         self.assertEqual(start.returncode, 1, start)
-        self.assertIn(b"rotordem serve:", start.stderr)
-        subprocess.run(["mount", "-o", "remount,rw", self.disk], capture_output=True, timeout=30)
+        self.assertIn(b"Read-only file system", start.stderr)
 
 
 class DamagedResultTest(ServerTest):
