@@ -46,6 +46,9 @@ constexpr double kLyapunovSeparation = 1e-9;
 // measured on the 2-core CI machine class (tests/bench/SCALE.md: 23-27 ns per element and
 // leapfrog step, the other terms alike).
 constexpr double kSecondsPerTermEvaluation = 2.0e-8;
+// An unbalance (a sin/cos pair and two adds) costs a fraction of that: 1001 unbalances on the
+// Adiletta rig ran 18x the rig with one (tests/api/cost_estimate_test.cc).
+constexpr double kUnbalanceTermWeight = 0.2;
 // Steps of the dt vs dt/2 checks of a fixed-step run, in revolutions of its step: the pilot and
 // the checks on the attractor (automatic), or the final 4-revolution check, each 3x its span.
 constexpr double kCheckRevolutions = 12.0;
@@ -391,7 +394,8 @@ double evaluation_terms(const Model& m) {
   return std::max(1.0, static_cast<double>(m.num_elements) +
                            static_cast<double>(m.supports.size() + m.bending.size() +
                                                m.torsion.size() + m.contacts.size() +
-                                               m.bearings.size() + m.unbalances.size()) +
+                                               m.bearings.size()) +
+                           kUnbalanceTermWeight * static_cast<double>(m.unbalances.size()) +
                            shaft_nodes);
 }
 

@@ -16,13 +16,11 @@ target_compile_definitions(api_tests PRIVATE ROTORDEM_SOURCE_DIR="${PROJECT_SOUR
 target_link_libraries(api_tests PRIVATE rotordem_api GTest::gtest_main rotordem_warnings)
 gtest_discover_tests(api_tests)
 
-# The cost estimate against measured runs (ratios timed side by side: slow) and the step
-# budget of a run (unit).
+# The cost estimate against measured runs (ratios timed side by side: slow).
 add_executable(api_cost_tests cost_estimate_test.cc test_util.cc)
 target_compile_definitions(api_cost_tests PRIVATE ROTORDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(api_cost_tests PRIVATE rotordem_api GTest::gtest_main rotordem_warnings)
-gtest_discover_tests(api_cost_tests TEST_FILTER "CostEstimate.*" PROPERTIES LABELS slow)
-gtest_discover_tests(api_cost_tests TEST_FILTER "StepBudget.*" PROPERTIES LABELS unit)
+gtest_discover_tests(api_cost_tests PROPERTIES LABELS slow)
 
 add_executable(api_h5_sample h5_sample_main.cc synthetic_result.cc)
 target_link_libraries(api_h5_sample PRIVATE rotordem_api rotordem_warnings)

@@ -1,7 +1,6 @@
 // core::estimate_cost against what a run costs (issue 10: 1001 unbalances were estimated at
-// 0.41 s and ran 194 s), and the step budget that stops a run needing far more steps than
-// estimated (a huge gravity on a free disk refined the automatic step towards 1e7 per
-// revolution, with no end and no cancel).
+// 0.41 s and ran 194 s). The step budget and the cancel of a runaway run are tested against a
+// real server (tests/server/test_faults.py, RunawayJobTest).
 //
 // Timing is compared as ratios measured side by side in this process: the Adiletta rig, and the
 // same rig with its unbalance split into 1001 equal ones (the same physics, 1001 force terms).
@@ -10,7 +9,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,8 +17,6 @@
 #include <vector>
 
 #include "api/job_json.h"
-#include "api/scene_json.h"
-#include "core/run/simulate.h"
 #include "core/study/sweep.h"
 #include "tests/api/test_util.h"
 
@@ -41,7 +37,7 @@ constexpr int kRepeats = 3;  // median of this many runs per scene
 json small_rig_job() {
   json job = read_json(source_path("api/examples/adiletta_sweep.json"));
   job["sweep"] = {{"speeds_rpm", {3000.0}}, {"start", "cold"}, {"direction", "up"}};
-  job["run"] = {{"revolutions", 20}, {"transient", "fixed"}, {"discard_revolutions", 5}};
+  job["run"] = {{"revolutions", 100}, {"transient", "fixed"}, {"discard_revolutions", 5}};
   job["analysis"] = {{"element", "journal_left"}, {"lyapunov", false}};
   job["numerics"]["outputs"] = {{"poincare_elements", {"journal_left"}}};
   return job;
@@ -101,51 +97,6 @@ TEST(CostEstimate, ScalesWithEveryTermOfTheEvaluation) {
   // The same physics: the same steps, each bounded by the estimate.
   EXPECT_EQ(one.steps, many.steps);
   EXPECT_LE(one.steps, one.cost.steps);
-}
-
-// A free disk under a huge gravity with a drive: the automatic step's dt vs dt/2 pilot keeps
-// refining. The run ends on its step budget as a diverged result, and a set cancel flag is seen
-// inside the pilot.
-json runaway_scene() {
-  return {{"name", "falling_disk"},
-          {"elements",
-           {{{"name", "rotor"},
-             {"shape", "disk"},
-             {"mass", 1.0},
-             {"radius", 0.05},
-             {"polar_inertia", 0.00125},
-             {"spin", "driven"},
-             {"support", {{"kind", "free"}}}}}},
-          {"unbalances",
-           {{{"element", "rotor"}, {"mass", 0.01}, {"eccentricity", 0.001}, {"phase", 0.0}}}},
-          {"gravity", {0.0, -1.0e20}},
-          {"drive", {{"speed_rpm", 3000.0}}}};
-}
-
-TEST(StepBudget, EndsARunawayRunAsDiverged) {
-  const auto loaded = load_scene(runaway_scene());
-  ASSERT_TRUE(loaded.ok()) << format_issues(loaded.errors);
-  core::RunConfig cfg;
-  cfg.revolutions = 20;
-  core::RunHooks hooks;
-  hooks.max_steps = 1e6;
-  const core::RunResult r = core::simulate(*loaded.model, cfg, nullptr, hooks);
-  EXPECT_EQ(r.status, core::RunStatus::diverged);
-  EXPECT_NE(r.divergence.reason.find("step budget"), std::string::npos) << r.divergence.reason;
-}
-
-TEST(StepBudget, CancelIsSeenInsideThePilot) {
-  const auto loaded = load_scene(runaway_scene());
-  ASSERT_TRUE(loaded.ok()) << format_issues(loaded.errors);
-  core::RunConfig cfg;
-  cfg.revolutions = 20;
-  std::atomic<bool> cancel{true};
-  core::RunHooks hooks;
-  hooks.cancel = &cancel;
-  const core::RunResult r = core::simulate(*loaded.model, cfg, nullptr, hooks);
-  EXPECT_EQ(r.status, core::RunStatus::cancelled);
-  // Stopped at the pilot's first poll: not a single revolution of the run.
-  EXPECT_LT(r.steps, 4096);
 }
 
 }  // namespace

@@ -49,7 +49,7 @@ def same_size_normal_body(length):
     return (text + " " * (length - len(text))).encode()
 
 
-def runaway_job(name="runaway"):
+def runaway_job(name="runaway", speeds=2):
     """Issue 10's uncancellable job: a small valid scene, one free disk (no support, no
     bearing) under a huge gravity, with a drive. Estimated in milliseconds; the dt vs dt/2
     pilot of the automatic (RK4) step refines it towards 1e7 steps per revolution."""
@@ -65,7 +65,8 @@ def runaway_job(name="runaway"):
         "drive": {"speed_rpm": 3000.0},
     }
     return {"name": name, "scene": scene,
-            "sweep": {"speeds_rpm": [3000.0, 3010.0], "start": "cold", "direction": "up"},
+            "sweep": {"speeds_rpm": [3000.0 + 10.0 * i for i in range(speeds)], "start": "cold",
+                      "direction": "up"},
             "run": {"revolutions": 20, "transient": "fixed", "discard_revolutions": 5},
             "numerics": {"integrator": "automatic",
                          "outputs": {"poincare_elements": ["rotor"]}},
@@ -189,7 +190,7 @@ class NestingBombTest(ServerTest):
 class RunawayJobTest(ServerTest):
     def test_cancel_within_a_second(self):
         s = self.server("--workers", "1")
-        r = s.submit(runaway_job())
+        r = s.submit(runaway_job(speeds=40))  # each speed ends on its step budget in ~1 s
         self.assertEqual(r.status, 202, r)
         job_id = r.json()["id"]
         s.wait_for(job_id, ("running",))
@@ -205,7 +206,7 @@ class RunawayJobTest(ServerTest):
 
     def test_drain_is_not_held_up(self):
         s = self.server("--workers", "1", "--drain-grace", "1")
-        job_id = s.submit(runaway_job()).json()["id"]
+        job_id = s.submit(runaway_job(speeds=40)).json()["id"]
         s.wait_for(job_id, ("running",))
         time.sleep(0.5)
         start = time.monotonic()
