@@ -50,6 +50,7 @@ find_package(ZLIB REQUIRED)
 
 add_library(rotordem_server STATIC
   config.cc
+  cpu_quota.cc
   healthcheck.cc
   job_queue.cc
   job_service.cc

@@ -245,6 +245,9 @@ Reply Router::result_document_reply(const Context& c, const JobRecord& job) cons
     return std::move(reply);
   };
   if (fs::exists(file, ec)) {
+    if (const std::string damage = check_result_file(file, 0); !damage.empty()) {
+      return damaged_result(c, job, damage);
+    }
     if (accepts_gzip(c.header(http::field::accept_encoding)) && fs::exists(gz, ec)) {
       Reply reply = file_reply(c, gz, kJson, {}, false);
       return vary(reply, true);

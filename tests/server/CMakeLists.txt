@@ -28,6 +28,7 @@ set(_rotordem_server_tests
   concurrency 240 1
   restart 240 1
   drain 240 1
+  faults 360 1
 )
 while(_rotordem_server_tests)
   list(POP_FRONT _rotordem_server_tests name timeout serial)
@@ -68,3 +69,10 @@ if(ROTORDEM_MYPY)
             ${_rotordem_client_dir}/rotordem)
   set_tests_properties(client_python_types PROPERTIES TIMEOUT 300 LABELS unit)
 endif()
+
+# C++ unit tests of server pieces that need no socket (the cgroup CPU quota parser).
+include(GoogleTest)
+add_executable(server_unit_tests cpu_quota_test.cc)
+target_link_libraries(server_unit_tests PRIVATE rotordem_server GTest::gtest_main
+  rotordem_warnings)
+gtest_discover_tests(server_unit_tests PROPERTIES LABELS unit)
