@@ -9,7 +9,8 @@
 #endif
 
 namespace rotordem::cli {
-int modes_main(int argc, char** argv);  // server/cli_modes.cc
+int modes_main(int argc, char** argv);     // server/cli_modes.cc
+int continue_main(int argc, char** argv);  // server/cli_continue.cc
 }  // namespace rotordem::cli
 
 namespace {
@@ -23,6 +24,8 @@ Commands:
   sweep JOB.json        run a job over a speed range and classify the motion at each speed
   validate FILE.json    check a scene or a job document and print every error
   modes SCENE.json      natural frequencies and mode shapes (lateral, torsion), span reduction
+  continue SCENE.json   trace a periodic orbit in speed (stable and unstable), its Floquet
+                        multipliers and bifurcations (fold, period doubling, Neimark-Sacker)
   serve                 start the HTTP service (job queue, worker pool, JSON and HDF5 results)
 
 Run `rotordem <command> --help` for the options of a command.
@@ -41,6 +44,7 @@ int main(int argc, char** argv) {
   if (command == "sweep") return rotordem::cli::sweep_main(argc, argv);
   if (command == "validate") return rotordem::cli::validate_main(argc, argv);
   if (command == "modes") return rotordem::cli::modes_main(argc, argv);
+  if (command == "continue") return rotordem::cli::continue_main(argc, argv);
 #ifdef ROTORDEM_WITH_SERVER
   if (command == "serve") return rotordem::server::serve_main(argc, argv);
 #endif

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numbers>
 
 #include <Eigen/Dense>
@@ -31,7 +32,7 @@ class RevolutionMap {
   int dimension() const { return 2 * m_.num_dof; }
 
   // One revolution from t = 0. False if the step failed (non-finite, penetration).
-  bool advance(State& s) {
+  bool advance(State& s, const std::function<void(const State&)>* each_step = nullptr) {
     s.t = 0.0;
     s.step = 0;
     start_integration(m_, options_.integrator, dt_, s, ws_, false);
@@ -39,6 +40,7 @@ class RevolutionMap {
       if (!step(m_, s, ws_)) return false;
       ws_.refine = RefineReason::none;
       s.t = static_cast<double>(i + 1) * dt_;
+      if (each_step) (*each_step)(s);
     }
     s.t = 0.0;  // the section again
     s.step = 0;
@@ -76,6 +78,18 @@ class RevolutionMap {
 };
 
 }  // namespace
+
+bool advance_revolutions(const Model& m, double speed_rpm, int revolutions,
+                         const FloquetOptions& options, State& s,
+                         const std::function<void(const State&)>* each_step) {
+  const double omega = rpm_to_rad_s(speed_rpm);
+  if (!(omega > 0.0) || m.num_dof == 0) return false;
+  RevolutionMap map(m, omega, options);
+  for (int i = 0; i < revolutions; ++i) {
+    if (!map.advance(s, each_step)) return false;
+  }
+  return true;
+}
 
 FloquetResult period_one_orbit(const Model& m, double speed_rpm, const FloquetOptions& options,
                                const State* guess) {

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <complex>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,6 +48,14 @@ struct FloquetResult {
   int newton_iterations = 0;
   double residual = 0.0;              // final max |P(z) - z|, scaled
 };
+
+// Advances `s` (a state at the section, t = 0) by `revolutions` revolutions of the drive at
+// the constant speed, with the fixed steps of the shooting map above; `each_step` (optional)
+// sees the state after every step. False when a step failed (non-finite, penetration). The
+// N-revolution map that core/study/continuation.h continues is this function.
+bool advance_revolutions(const Model& m, double speed_rpm, int revolutions,
+                         const FloquetOptions& options, State& s,
+                         const std::function<void(const State&)>* each_step = nullptr);
 
 // The Period-1 orbit at `speed_rpm` and its multipliers. `guess` (a state at a section) seeds
 // the warm-up; null = the model's initial state.

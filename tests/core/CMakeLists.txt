@@ -21,3 +21,9 @@ target_compile_options(core_allocation_tests PRIVATE -Wno-mismatched-new-delete)
 target_link_libraries(core_allocation_tests PRIVATE rotordem_core rotordem_test_scenes
   GTest::gtest_main rotordem_warnings)
 gtest_discover_tests(core_allocation_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# The continuation engine against closed forms (rub Jeffcott full-rub branch, Duffing folds).
+add_executable(continuation_tests continuation_test.cc)
+target_link_libraries(continuation_tests PRIVATE rotordem_core GTest::gtest_main rotordem_warnings)
+gtest_discover_tests(continuation_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation
+  TIMEOUT 120)

@@ -14,6 +14,7 @@
 
 #include "api/job_json.h"
 #include "api/scene_json.h"
+#include "core/study/continuation.h"
 #include "core/study/floquet.h"
 #include "core/study/sweep.h"
 #include "reference/floquet.h"
@@ -61,6 +62,51 @@ TEST(DemVsReference, PeriodDoublingSpeedAgreesWithinHalfAPercent) {
   // Below the flip the DEM orbit is stable; above it one multiplier is beyond -1.
   EXPECT_LT(dem->below.max_modulus, 1.0);
   EXPECT_LT(dem->above.most_negative_real, -1.0);
+}
+
+// `rotordem continue`'s engine on the rig: the first period doubling on the synchronous branch
+// against the reference's shooting and bisection (its bracket 1e-3 rpm). The reference is
+// quoted to 0.01 rpm (3825.88, tests/validation/REFERENCE.md); the two models agreed to 5e-8
+// relative (0.0002 rpm) by bisection, so the continuation must land within the quoted 0.01.
+constexpr double kContinuationFlipToleranceRpm = 0.01;
+// The continuation locates to this bracket (its uncertainty bound), below the tolerance above.
+constexpr double kContinuationLocateRpm = 1e-3;
+
+TEST(DemVsReference, ContinuationLocatesThePeriodDoublingOfTheReference) {
+  const auto scene = api::load_scene_text(read("api/examples/adiletta_rig.json"));
+  ASSERT_TRUE(scene.ok());
+  core::FloquetOptions opt;
+  opt.steps_per_revolution = kStepsPerRevolution;
+  const core::FloquetResult start = core::period_one_orbit(*scene.model, 3600.0, opt);
+  ASSERT_TRUE(start.converged) << start.reason;
+  const core::DemSpeedMap dem = core::dem_speed_map(*scene.model, 1, 3600.0, opt);
+  core::ContinuationOptions co;
+  co.p_min = 3600.0;
+  co.p_max = 4000.0;
+  co.parameter_scale = 1000.0;
+  co.initial_step = 0.025;
+  co.locate_tolerance = kContinuationLocateRpm;
+  const core::Branch br = core::continue_branch(dem.map, dem.pack(start.orbit), 3600.0, co);
+  ASSERT_TRUE(br.reached_end) << br.stop_reason;
+  ASSERT_EQ(br.bifurcations.size(), 1u);
+  const core::BifurcationPoint& b = br.bifurcations.front();
+  EXPECT_EQ(b.kind, core::BifurcationKind::period_doubling);
+  EXPECT_TRUE(b.located) << b.note;
+
+  ref::SweepOptions so;
+  so.from_rpm = 3700.0;
+  so.to_rpm = 3900.0;
+  so.step_rpm = 50.0;
+  so.shooting.steps_per_rev = kStepsPerRevolution;
+  const ref::SweepResult sweep = ref::sweep_period1(ref::adiletta_reading_a(), so);
+  const ref::StabilityChange* pd = ref::first_period_doubling(sweep);
+  ASSERT_NE(pd, nullptr);
+  std::cout << "continuation: period doubling at " << b.p << " rpm (+- " << b.p_uncertainty
+            << "), reference " << pd->speed_rpm << " rpm\n";
+  EXPECT_NEAR(b.p, pd->speed_rpm, kContinuationFlipToleranceRpm);
+  // The branch is stable below the flip and has one multiplier beyond -1 above it.
+  EXPECT_TRUE(br.points.front().stable);
+  EXPECT_EQ(br.points.back().num_unstable, 1);
 }
 
 std::string reference_regime(const ref::RegimeResult& r) {
