@@ -20,6 +20,7 @@ add_library(rotordem_core STATIC
   run/integrators/select.cc
   run/simulate.cc
   run/stability.cc
+  study/campbell.cc
   study/continuation.cc
   study/floquet.cc
   study/modes.cc

@@ -6,6 +6,7 @@ endif()
 
 add_executable(rotordem
   cli_args.cc
+  cli_campbell.cc
   cli_continue.cc
   cli_modes.cc
   cli_simulate.cc

@@ -16,6 +16,7 @@ namespace rotordem::cli {
 
 int modes_main(int argc, char** argv);
 void print_issues(const std::string& file, const std::vector<api::Issue>& issues, const char* kind);
+int campbell_main(ParsedArgs& args, const std::string& grid);  // server/cli_campbell.cc
 
 namespace {
 
@@ -24,8 +25,12 @@ using nlohmann::json;
 const std::vector<OptionSpec>& modes_options() {
   static const std::vector<OptionSpec> specs = {
       {"rpm", "N", "speed [rpm] > 0: lateral modes with the oil films linearised at the static "
-                   "equilibrium at N rpm (damped, complex); absent: at rest, journals pinned"},
+                   "equilibrium at N rpm (damped, complex); absent: at rest, journals pinned; "
+                   "FROM:TO:STEP: the Campbell diagram over that grid (critical speeds, "
+                   "stability threshold)"},
       {"max-modes", "N", "modes listed per problem, lowest first (default 10)"},
+      {"orders", "K,K", "with --rpm FROM:TO:STEP (Campbell diagram): running-speed orders whose "
+                        "crossings are the critical speeds (default 1)"},
       {"no-shapes", "", "omit the mode shapes"},
       {"no-fe-check", "", "skip the FE check (consistent-mass beam elements) of the undamped "
                           "problems"},
@@ -183,6 +188,9 @@ int modes_main(int argc, char** argv) {
         "exact condensation of the beam onto its nodes at every step).",
         modes_options());
     return kExitOk;
+  }
+  if (const auto grid = args.get("rpm"); grid && grid->find(':') != std::string::npos) {
+    return campbell_main(args, *grid);
   }
   if (args.positional.size() != 1) args.errors.push_back("expected exactly one SCENE.json");
   const std::optional<double> rpm = args.number("rpm");

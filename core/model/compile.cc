@@ -365,7 +365,10 @@ struct Compiler {
         if (z > a + kStationMergeDistance && z < b - kStationMergeDistance) cuts.push_back(z);
       }
       cuts.push_back(b);
-      const double per_length = sh.segments[k].divisions / (b - a);  // intervals per metre
+      // A massless segment (density 0) is not divided: its division points would be nodes
+      // without mass, and the beam's condensation onto the interval ends is exact anyway.
+      const int divisions = sh.segments[k].density > 0.0 ? sh.segments[k].divisions : 1;
+      const double per_length = divisions / (b - a);  // intervals per metre
       points.push_back(a);
       for (std::size_t j = 0; j + 1 < cuts.size(); ++j) {
         const double p = cuts[j], q = cuts[j + 1];

@@ -335,10 +335,17 @@ std::vector<double> generalized_frequencies(const Eigen::MatrixXd& k, const Eige
       kc, sub_matrix(mass, massive), Eigen::EigenvaluesOnly | Eigen::Ax_lBx);
   if (solver.info() != Eigen::Success) throw std::runtime_error("FE check: eigensolver failed");
   const Eigen::VectorXd& lambda = solver.eigenvalues();
-  const double scale = lambda.cwiseAbs().maxCoeff();
+  // Rigid-body modes: the null space of the condensed K (relative to K's largest eigenvalue,
+  // independent of the masses), as linear_modes() counts them.
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> ksolver(kc, Eigen::EigenvaluesOnly);
+  const double kscale = ksolver.eigenvalues().cwiseAbs().maxCoeff();
+  Eigen::Index nullity = 0;
+  for (Eigen::Index i = 0; i < kc.rows(); ++i) {
+    nullity += std::abs(ksolver.eigenvalues()[i]) <= kRigidBodyTolerance * kscale ? 1 : 0;
+  }
   std::vector<double> out;
   for (Eigen::Index i = 0; i < lambda.size(); ++i) {
-    const bool zero = std::abs(lambda[i]) <= kRigidBodyTolerance * scale;
+    const bool zero = i < nullity;
     out.push_back(zero ? 0.0 : std::sqrt(std::max(lambda[i], 0.0)) / kTwoPi);
   }
   return out;
@@ -890,12 +897,21 @@ class Analysis {
     }
     double eps = 0.0;
     const Eigen::VectorXd r0 = s.b - s.k * q;  // the pins' reactions are -r0 at the journals
+    // Journals of one rigid body share a DOF: its reaction is split evenly among their
+    // bearings and the DOF moves by the mean of their offsets (each bearing taking the whole
+    // load, offsets added once per bearing, started a rigid rotor beyond eps 0.98 at some
+    // speeds, e.g. the bundled rig at 3700 and 6000 rpm, and Newton never took a step).
+    std::vector<int> sharing(static_cast<std::size_t>(n), 0);
+    for (const Bearing& b : m_.bearings) {
+      if (m_.dof[b.journal] >= 0) ++sharing[static_cast<std::size_t>(m_.dof[b.journal])];
+    }
     for (const Bearing& b : m_.bearings) {
       const int j = m_.dof[b.journal];
       if (j < 0) continue;
-      const Vec2 d = single_bearing_offset(m_, b, {-r0[j], -r0[j + 1]}, omega_);
-      q[j] += d[0];
-      q[j + 1] += d[1];
+      const double share = 1.0 / sharing[static_cast<std::size_t>(j)];
+      const Vec2 d = single_bearing_offset(m_, b, {-share * r0[j], -share * r0[j + 1]}, omega_);
+      q[j] += share * d[0];
+      q[j + 1] += share * d[1];
     }
     const double load_scale = std::max(s.b.cwiseAbs().maxCoeff(), 1e-30);
     Eigen::VectorXd r = static_residual(m_, s, q, omega_, &eps);

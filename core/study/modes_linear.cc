@@ -46,9 +46,22 @@ LinearModes linear_modes(const Eigen::MatrixXd& stiffness, const Eigen::VectorXd
     throw std::runtime_error("linear_modes: eigensolver did not converge");
   }
   const Eigen::VectorXd& lambda = solver.eigenvalues();  // ascending
-  const double scale = lambda.cwiseAbs().maxCoeff();
+  // Rigid-body modes are the null space of K on the free DOFs: counted from K's own
+  // eigenvalues (relative to K's largest), which the masses do not scale; a threshold on
+  // lambda = omega^2 relative to the largest lambda took the mode of a heavy disk on a light,
+  // finely meshed shaft (lambda ratio ~1e-13) for a rigid-body mode. The lowest that many
+  // lambdas (congruence keeps the count) are the rigid-body modes.
+  Eigen::MatrixXd kf(m, m);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    for (Eigen::Index j = 0; j < m; ++j) kf(i, j) = stiffness(modes.free_dofs[i], modes.free_dofs[j]);
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> ksolver(kf, Eigen::EigenvaluesOnly);
+  const Eigen::VectorXd& kappa = ksolver.eigenvalues();
+  const double kscale = kappa.cwiseAbs().maxCoeff();
+  Eigen::Index nullity = 0;
+  for (Eigen::Index k = 0; k < m; ++k) nullity += std::abs(kappa[k]) <= rigid_body_tolerance * kscale ? 1 : 0;
   for (Eigen::Index k = 0; k < m; ++k) {
-    const bool zero = std::abs(lambda[k]) <= rigid_body_tolerance * scale;
+    const bool zero = k < nullity;
     modes.rigid_body[static_cast<std::size_t>(k)] = zero;
     if (zero) ++modes.num_rigid_body;
     modes.omega_squared[k] = zero ? 0.0 : lambda[k];

@@ -22,9 +22,10 @@
 
 namespace rotordem::core {
 
-// Default relative threshold for a zero (rigid-body) eigenvalue: well above the solver's
-// rounding (~1e-14 for the sizes used) and below the first flexible mode of a free-free
-// chain of some hundreds of nodes (~(1.5/n)^4 of the largest).
+// Default threshold for a zero eigenvalue of the stiffness matrix K (relative to K's largest;
+// the masses do not enter, so a heavy disk on a light shaft is not mistaken for a rigid body):
+// well above the solver's rounding (~1e-14 for the sizes used) and below the first flexible
+// mode of a free-free chain of some hundreds of nodes (~(1.5/n)^4 of the largest).
 inline constexpr double kRigidBodyTolerance = 1e-12;
 
 struct LinearModes {

@@ -22,6 +22,7 @@ set(_rotordem_server_tests
   errors 120 0
   openapi 120 0
   cli 120 0
+  analysis_cli 120 0
   http_limits 120 1
   queue 180 1
   concurrency 240 1

@@ -96,6 +96,28 @@ TEST(ShaftCompile, StationsNeverLeaveSlivers) {
   EXPECT_EQ(intervals(*core::compile(even).model).size(), 4u);
 }
 
+// A massless shaft (density 0, allowed by the schema) with divisions > 1 (issue 13): its
+// division points would be nodes without mass, which compile rejected. A massless interval
+// carries no inertia and the beam's condensation onto its ends is exact, so a density-0
+// segment is not divided: the nodes are its boundaries and the stations. Compiles, and the
+// disk on it has the frequency of a massless pinned-pinned beam with a central mass,
+// sqrt(48 EI / L^3 / m) / 2 pi.
+TEST(ShaftCompile, MasslessShaftWithDivisionsCompilesWithoutDividing) {
+  core::ShaftSegmentDesc g = segment(1.0, 8);
+  g.density = 0.0;
+  const core::Scene s = one_shaft({{"pin0", 0.0}, {"disk", 0.5}, {"pin1", 1.0}}, {g});
+  const core::CompileResult r = core::compile(s);
+  ASSERT_TRUE(r.ok()) << (r.errors.empty() ? "" : r.errors.front().pointer + ": " + r.errors.front().message);
+  EXPECT_EQ(intervals(*r.model).size(), 2u);
+  const double ei = g.youngs_modulus * std::numbers::pi * std::pow(g.outer_diameter, 4) / 64.0;
+  core::ModesOptions mo;
+  mo.fe_check = false;
+  const core::ModesReport modes = core::analyse_modes(s, *r.model, mo);
+  ASSERT_FALSE(modes.lateral.modes.empty());
+  const double expected = std::sqrt(48.0 * ei / 1.0 / 1.0) / (2.0 * std::numbers::pi);
+  EXPECT_NEAR(modes.lateral.modes.front().frequency_hz / expected, 1.0, kSameSystem);
+}
+
 TEST(ShaftCompile, ShortIntervalsForcedByGeometryAreReported) {
   // A disk 1 mm from a shoulder (segment boundary): the geometry imposes the interval.
   const core::Scene s = one_shaft({{"pin0", 0.0}, {"disk", 0.401}, {"pin1", 1.0}},

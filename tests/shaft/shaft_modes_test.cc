@@ -245,6 +245,32 @@ TEST(LinearModes, FreeFreeShaftHasTwoRigidBodyModes) {
   EXPECT_LT(residual.cwiseAbs().maxCoeff() / k.cwiseAbs().maxCoeff(), kEigenResidual);
 }
 
+// A heavy disk on a light, finely meshed chain (issue 13): the disk mode's eigenvalue is 1e-13
+// of the light nodes' largest, which a threshold relative to the largest eigenvalue called a
+// rigid-body mode (0 Hz). Rigid-body modes are the null space of K, whatever the masses.
+// Fixed-fixed chain of 50 springs k, nodes 1e-8 kg, a 1e3 kg disk at the middle node: the disk
+// sees the two 25-spring halves in parallel, k / 12.5, the light nodes' inertia adds O(1e-11).
+// The eigensolver's rounding eps * lambda_max / lambda_disk = 2.2e-16 * 4e14 / 80 ~ 1e-3 sets
+// the tolerance (1.8e-4 measured): such a mesh is ill-conditioned, not wrong.
+constexpr double kHeavyDiskRelative = 2e-3;
+
+TEST(LinearModes, HeavyDiskOnALightChainIsNotARigidBodyMode) {
+  const int n = 51;  // nodes 0 and 50 fixed
+  const double k = 1.0e6;
+  Eigen::MatrixXd stiff = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i + 1 < n; ++i) {
+    stiff(i, i) += k;
+    stiff(i + 1, i + 1) += k;
+    stiff(i, i + 1) -= k;
+    stiff(i + 1, i) -= k;
+  }
+  Eigen::VectorXd m = Eigen::VectorXd::Constant(n, 1e-8);
+  m[25] = 1e3;
+  const core::LinearModes modes = core::linear_modes(stiff, m, {0, n - 1});
+  EXPECT_EQ(modes.num_rigid_body, 0);
+  EXPECT_NEAR(modes.omega_squared[0] / (k / 12.5 / 1e3), 1.0, kHeavyDiskRelative);
+}
+
 TEST(LinearModes, FixedDofsAreRemovedAndZeroInShapes) {
   const Mesh mesh = continuous_beam({0.5, 0.5}, {2.0e3, 2.0e3}, 4);
   const Eigen::VectorXd m = Eigen::VectorXd::Constant(9, 0.4);

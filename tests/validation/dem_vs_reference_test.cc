@@ -14,6 +14,7 @@
 
 #include "api/job_json.h"
 #include "api/scene_json.h"
+#include "core/study/campbell.h"
 #include "core/study/continuation.h"
 #include "core/study/floquet.h"
 #include "core/study/sweep.h"
@@ -107,6 +108,33 @@ TEST(DemVsReference, ContinuationLocatesThePeriodDoublingOfTheReference) {
   // The branch is stable below the flip and has one multiplier beyond -1 above it.
   EXPECT_TRUE(br.points.front().stable);
   EXPECT_EQ(br.points.back().num_unstable, 1);
+}
+
+// The Campbell diagram's stability threshold (`rotordem modes --rpm FROM:TO:STEP`: films
+// linearised at each speed's static equilibrium by central differences) against the
+// reference's balanced-rotor Hopf threshold (analytic Capone derivatives, 6936.9 rpm). The
+// difference step of the DEM's film coefficients and the bisection (0.1 rpm) leave ~1e-5;
+// 1e-4 relative (0.7 rpm) is the check.
+constexpr double kThresholdRelative = 1e-4;
+
+TEST(DemVsReference, CampbellStabilityThresholdIsTheReferenceHopfSpeed) {
+  const auto scene = api::load_scene_text(read("api/examples/adiletta_rig.json"));
+  ASSERT_TRUE(scene.ok());
+  core::CampbellOptions o;
+  o.from_rpm = 6000.0;
+  o.to_rpm = 7500.0;
+  o.step_rpm = 500.0;
+  const core::CampbellResult r = core::campbell(*scene.value, *scene.model, o);
+  ASSERT_TRUE(r.threshold_found);
+  const ref::HopfThreshold h = ref::balanced_hopf_threshold(ref::adiletta_reading_a(), 3000.0, 10000.0);
+  ASSERT_TRUE(h.found);
+  std::cout << "Campbell threshold " << r.threshold_rpm << " rpm (whirl ratio "
+            << r.threshold_whirl_ratio << "), reference Hopf " << h.speed_rpm << " rpm (whirl "
+            << h.whirl_ratio << ")\n";
+  EXPECT_NEAR(r.threshold_rpm / h.speed_rpm, 1.0, kThresholdRelative);
+  EXPECT_NEAR(r.threshold_whirl_ratio, h.whirl_ratio, 1e-3);
+  EXPECT_TRUE(r.speeds.front().stable);
+  EXPECT_FALSE(r.speeds.back().stable);
 }
 
 std::string reference_regime(const ref::RegimeResult& r) {

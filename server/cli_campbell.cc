@@ -1,0 +1,131 @@
+// rotordem modes SCENE.json --rpm FROM:TO:STEP: the Campbell diagram (core/study/campbell.h) as
+// JSON: per speed the damped lateral modes (frequency, damping ratio, log decrement, whirl),
+// the critical speeds (crossings with the --orders of the running speed) and the stability
+// threshold speed.
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "api/scene_json.h"
+#include "core/study/campbell.h"
+#include "server/cli_args.h"
+#include "server/cli_commands.h"
+
+namespace rotordem::cli {
+
+void print_issues(const std::string& file, const std::vector<api::Issue>& issues, const char* kind);
+int campbell_main(ParsedArgs& args, const std::string& grid);
+
+int campbell_main(ParsedArgs& args, const std::string& grid) {
+  using nlohmann::json;
+  core::CampbellOptions o;
+  {
+    std::vector<double> v;
+    std::size_t start = 0;
+    bool ok = true;
+    while (ok) {
+      const std::size_t colon = grid.find(':', start);
+      const std::string part = grid.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
+      char* end = nullptr;
+      const double x = std::strtod(part.c_str(), &end);
+      ok = !part.empty() && *end == '\0';
+      v.push_back(x);
+      if (colon == std::string::npos) break;
+      start = colon + 1;
+    }
+    if (!ok || v.size() != 3 || !(v[0] > 0.0) || !(v[1] > v[0]) || !(v[2] > 0.0)) {
+      args.errors.push_back("--rpm: expected N or FROM:TO:STEP with 0 < FROM < TO and STEP > 0, got \"" + grid + "\"");
+    } else {
+      o.from_rpm = v[0];
+      o.to_rpm = v[1];
+      o.step_rpm = v[2];
+      if ((v[1] - v[0]) / v[2] > 10000.0) args.errors.push_back("--rpm: more than 10000 speeds");
+    }
+  }
+  if (const auto orders = args.get("orders")) {
+    o.orders.clear();
+    for (const std::string& s : split_list(*orders)) {
+      char* end = nullptr;
+      const double k = std::strtod(s.c_str(), &end);
+      if (s.empty() || *end != '\0' || !(k > 0.0)) {
+        args.errors.push_back("--orders: expected a comma-separated list of orders > 0, got \"" + *orders + "\"");
+        break;
+      }
+      o.orders.push_back(k);
+    }
+  }
+  if (const std::optional<int> mm = args.integer("max-modes", 1)) o.max_modes = *mm;
+  if (args.positional.size() != 1) args.errors.push_back("expected exactly one SCENE.json");
+  if (!args.errors.empty()) {
+    for (const std::string& e : args.errors) std::cerr << "rotordem modes: " << e << "\n";
+    std::cerr << "Try `rotordem modes --help`.\n";
+    return kExitUsage;
+  }
+  const std::string& path = args.positional[0];
+  const auto text = read_text_file(path);
+  if (!text) return kExitInvalidInput;
+  const api::LoadResult<core::Scene> scene = api::load_scene_text(*text);
+  print_issues(path, scene.warnings, "warning");
+  if (!scene.ok()) {
+    print_issues(path, scene.errors, "error");
+    return kExitInvalidInput;
+  }
+  if (scene.model->bearings.empty()) {
+    std::cerr << "rotordem modes: " << path
+              << ": /bearings: a Campbell diagram needs oil-film bearings (without them the "
+                 "lateral modes do not depend on the speed)\n";
+    return kExitInvalidInput;
+  }
+  core::CampbellResult r;
+  try {
+    r = core::campbell(*scene.value, *scene.model, o);
+  } catch (const std::exception& e) {
+    std::cerr << "rotordem modes: " << path << ": " << e.what() << "\n";
+    return kExitInvalidInput;
+  }
+  json speeds = json::array();
+  for (const core::CampbellSpeed& s : r.speeds) {
+    json modes = json::array();
+    for (const core::CampbellMode& m : s.modes) {
+      modes.push_back({{"frequency_hz", m.frequency_hz},
+                       {"damping_ratio", m.damping_ratio},
+                       {"log_decrement", m.log_decrement},
+                       {"stable", m.stable},
+                       {"whirl", m.whirl}});
+    }
+    speeds.push_back({{"speed_rpm", s.speed_rpm},
+                      {"stable", s.stable},
+                      {"eccentricity", s.eccentricity},
+                      {"modes", modes}});
+  }
+  json criticals = json::array();
+  for (const core::CriticalSpeed& c : r.critical_speeds) {
+    criticals.push_back({{"mode_rank", c.mode_rank + 1},
+                         {"order", c.order},
+                         {"speed_rpm", c.speed_rpm},
+                         {"frequency_hz", c.frequency_hz},
+                         {"whirl", c.whirl}});
+  }
+  json threshold = nullptr;
+  if (r.threshold_found) {
+    threshold = {{"speed_rpm", r.threshold_rpm},
+                 {"uncertainty_rpm", r.threshold_uncertainty_rpm},
+                 {"whirl_ratio", r.threshold_whirl_ratio}};
+  }
+  const json out = {{"scene", scene.value->name},
+                    {"campbell",
+                     {{"method", "damped lateral modes with the oil films linearised at the "
+                                 "static equilibrium of each speed (rotordem modes --rpm N at each "
+                                 "speed); modes followed by frequency rank"},
+                      {"orders", o.orders},
+                      {"speeds", speeds},
+                      {"critical_speeds", criticals},
+                      {"stability_threshold", threshold},
+                      {"warnings", r.warnings}}}};
+  std::cout << (args.has("compact") ? out.dump() : out.dump(2)) << std::endl;
+  return kExitOk;
+}
+
+}  // namespace rotordem::cli
