@@ -23,6 +23,7 @@ set(_rotordem_server_tests
   openapi 120 0
   live 180 1
   cli 120 0
+  analysis_cli 120 0
   http_limits 120 1
   queue 180 1
   concurrency 240 1
