@@ -31,6 +31,7 @@ find_package(HDF5 REQUIRED COMPONENTS C CXX)
 find_package(Threads REQUIRED)
 
 add_subdirectory(core)
+add_subdirectory(stiff)
 add_subdirectory(api)
 add_subdirectory(server)
 

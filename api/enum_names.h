@@ -63,13 +63,15 @@ struct EnumNames<core::IntegratorKind> {
       ROTORDEM_API_ENUM_NAME(core::IntegratorKind, central_difference),
       ROTORDEM_API_ENUM_NAME(core::IntegratorKind, leapfrog),
       ROTORDEM_API_ENUM_NAME(core::IntegratorKind, rk4),
-      ROTORDEM_API_ENUM_NAME(core::IntegratorKind, dopri5)};
+      ROTORDEM_API_ENUM_NAME(core::IntegratorKind, dopri5),
+      ROTORDEM_API_ENUM_NAME(core::IntegratorKind, bdf)};
 };
 template <>
 struct EnumNames<core::RunStatus> {
   static constexpr std::array kNames{ROTORDEM_API_ENUM_NAME(core::RunStatus, completed),
                                      ROTORDEM_API_ENUM_NAME(core::RunStatus, diverged),
-                                     ROTORDEM_API_ENUM_NAME(core::RunStatus, cancelled)};
+                                     ROTORDEM_API_ENUM_NAME(core::RunStatus, cancelled),
+                                     ROTORDEM_API_ENUM_NAME(core::RunStatus, step_limit)};
 };
 template <>
 struct EnumNames<core::ContactPhase> {

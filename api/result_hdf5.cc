@@ -227,7 +227,9 @@ H5::Group create_run_group(H5::Group& root, std::size_t k) {
 void write_run(H5::Group& run, const core::RunResult& result) {
   write_attributes(run, [&](auto f) {
     detail::for_each_summary_field(result, f);
-    if (result.status != core::RunStatus::diverged) return;
+    if (result.status != core::RunStatus::diverged && result.status != core::RunStatus::step_limit) {
+      return;
+    }
     detail::for_each_field(result.divergence,
                            [&](std::string_view name, std::string_view unit, const auto& value) {
                              f("divergence_" + std::string(name), unit, value);

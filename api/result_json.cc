@@ -56,7 +56,7 @@ json run_summary_to_json(const core::RunResult& result) {
         out[std::string(name)] = value;
         if (!unit.empty()) units[std::string(name)] = unit;
       });
-  if (result.status == core::RunStatus::diverged) {
+  if (result.status == core::RunStatus::diverged || result.status == core::RunStatus::step_limit) {
     add_fields(result.divergence, out["divergence"], units["divergence"]);
   }
   out["extremes"] = json::array();

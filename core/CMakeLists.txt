@@ -14,6 +14,7 @@ add_library(rotordem_core STATIC
   model/workspace.cc
   forces/dynamics.cc
   run/integrators/dopri5.cc
+  run/integrators/implicit.cc
   run/integrators/integrator.cc
   run/integrators/leapfrog.cc
   run/integrators/rk4.cc

@@ -10,6 +10,7 @@ packages=(
   nlohmann-json3-dev     # api: JSON
   libhdf5-dev            # api: HDF5 C++ API
   libsqlite3-dev         # server: job records
+  libsundials-dev        # stiff/: implicit BDF integration (SUNDIALS CVODE 6.4)
   libgtest-dev googletest
   python3 python3-numpy python3-h5py python3-matplotlib python3-jsonschema  # tests, plots
   curl                   # examples and server tests

@@ -11,7 +11,7 @@ add_executable(rotordem
   cli_sweep.cc
   main.cc
 )
-target_link_libraries(rotordem PRIVATE rotordem_api rotordem_core rotordem_warnings)
+target_link_libraries(rotordem PRIVATE rotordem_api rotordem_core rotordem_stiff rotordem_warnings)
 if(TARGET rotordem_server)
   target_link_libraries(rotordem PRIVATE rotordem_server)
   target_compile_definitions(rotordem PRIVATE ROTORDEM_WITH_SERVER=1)

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "api/enum_names.h"
 #include "api/job_json.h"
 #include "api/result_hdf5.h"
 #include "api/result_json.h"
@@ -28,8 +29,8 @@ const std::vector<OptionSpec>& simulate_options() {
       {"discard", "D", "transient revolutions discarded before recording (default 0)"},
       {"duration", "S", "run length [s] when the drive speed is 0"},
       {"out", "FILE", "write the result: .h5 (HDF5, see api/HDF5_LAYOUT.md) or .json"},
-      {"integrator", "NAME", "automatic | central_difference | leapfrog | rk4 | dopri5 (default automatic)"},
-      {"tolerance", "TOL", "accuracy asked of automatic and dopri5, units of the clearance (1e-6)"},
+      {"integrator", "NAME", "automatic | central_difference | leapfrog | rk4 | dopri5 | bdf (default automatic)"},
+      {"tolerance", "TOL", "accuracy asked of automatic, dopri5 and bdf, units of the clearance (1e-6)"},
       {"dt", "S", "fixed time step [s] (rounded to an integer number of steps per revolution)"},
       {"steps-per-rev", "N", "fixed steps per revolution (instead of --dt)"},
       {"safety", "F", "fraction of the estimated stability limit used by the automatic step (0.5)"},
@@ -160,7 +161,11 @@ int simulate_main(int argc, char** argv) {
 
   const core::RunResult result = core::simulate(*scene.model, *cfg.value);
 
-  int code = result.status == core::RunStatus::diverged ? kExitDiverged : kExitOk;
+  // A run stopped at a step limit did not finish either: the same exit code as a divergence,
+  // its status and reason say which.
+  int code = result.status == core::RunStatus::diverged || result.status == core::RunStatus::step_limit
+                 ? kExitDiverged
+                 : kExitOk;
   if (out_path) {
     try {
       if (out_path->ends_with(".h5")) {
@@ -191,9 +196,7 @@ int simulate_main(int argc, char** argv) {
   }
   std::int64_t impacts = 0;
   for (const core::RubStats& r : result.rub) impacts += r.impacts;
-  nlohmann::json line = {{"status", result.status == core::RunStatus::completed ? "completed"
-                                    : result.status == core::RunStatus::diverged ? "diverged"
-                                                                                 : "cancelled"},
+  nlohmann::json line = {{"status", std::string(api::to_string(result.status))},
                          {"integrator", result.integrator},
                          {"integrator_reason", result.integrator_reason},
                          {"speed_rpm", result.speed_rpm},
@@ -207,7 +210,7 @@ int simulate_main(int argc, char** argv) {
                          {"orbit_radius_m", radii},
                          {"impacts", impacts},
                          {"warnings", result.warnings}};
-  if (result.status == core::RunStatus::diverged) {
+  if (result.status == core::RunStatus::diverged || result.status == core::RunStatus::step_limit) {
     line["divergence"] = {{"time_s", result.divergence.time},
                           {"revolution", result.divergence.revolution},
                           {"element", result.divergence.element},

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "server/cli_commands.h"
+#include "stiff/cvode_solver.h"
 #ifdef ROTORDEM_WITH_SERVER
 #include "server/http/serve.h"
 #endif
@@ -32,6 +33,7 @@ Exit codes: 0 ok, 1 invalid input, 2 usage error, 3 run diverged, 4 output not w
 }  // namespace
 
 int main(int argc, char** argv) {
+  rotordem::stiff::register_cvode();  // integrator bdf (and automatic on stiff scenes)
   if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
     std::cout << kUsage;
     return argc < 2 ? rotordem::cli::kExitUsage : rotordem::cli::kExitOk;

@@ -79,7 +79,8 @@ void visit_numerics(V& v, C& c) {
           {.description = "automatic: the cheapest method for the scene; central_difference: "
                           "the paper's scheme (eq. 33-36); leapfrog: central differences with "
                           "predicted velocities; rk4: fixed-step Runge-Kutta; dopri5: adaptive "
-                          "Dormand-Prince 5(4)"});
+                          "Dormand-Prince 5(4); bdf: implicit variable-order BDF (SUNDIALS "
+                          "CVODE) for stiff scenes"});
   v.field("dt", c.dt,
           {.description = "Fixed time step; 0: from the stability limit", .unit = "s", .min = 0.0});
   v.field("steps_per_revolution", c.steps_per_revolution,

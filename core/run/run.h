@@ -20,6 +20,7 @@ enum class IntegratorKind {
   leapfrog,            // central differences with a predicted velocity for velocity-dependent forces
   rk4,                 // classic fixed-step Runge-Kutta
   dopri5,              // adaptive Dormand-Prince 5(4) with dense output
+  bdf,                 // implicit variable-order BDF (SUNDIALS CVODE, core/run/integrators/implicit.h)
 };
 
 struct OutputRequest {
@@ -50,7 +51,9 @@ struct RunConfig {
   OutputRequest outputs;
 };
 
-enum class RunStatus { completed, diverged, cancelled };
+// step_limit: the run stopped because a step or step-count limit was reached while the motion
+// was still bounded (not a divergence of the motion); Divergence says which limit.
+enum class RunStatus { completed, diverged, cancelled, step_limit };
 
 struct Divergence {
   double time = 0.0;         // [s]

@@ -9,6 +9,7 @@
 
 #include "core/forces/dynamics.h"
 #include "core/run/integrators/dopri5.h"
+#include "core/run/integrators/implicit.h"
 #include "core/run/integrators/integrator.h"
 #include "core/run/integrators/select.h"
 #include "core/run/stability.h"
@@ -158,6 +159,19 @@ class Recorder {
       const bool in = ev.penetration > 0.0;
       rub(i, in, in ? ev.normal_force : 0.0, ev.penetration, ev.phase == ContactPhase::slip,
           in ? ev.normal_force * dt : 0.0, dt);
+    }
+  }
+
+  // An accepted implicit step of length h (bdf): rub statistics from the evaluation at its end
+  // in ws (contact onsets are step ends: the solver's root finding stops there).
+  void implicit_step(const State& s, const Workspace& ws, double h) {
+    recorded_time_ += h;
+    extremes(s);
+    for (std::size_t i = 0; i < rub_.size(); ++i) {
+      const ContactEval& ev = ws.contact_eval[i];
+      const bool in = ev.penetration > 0.0;
+      rub(i, in, in ? ev.normal_force : 0.0, ev.penetration, ev.phase == ContactPhase::slip,
+          in ? ev.normal_force * h : 0.0, h);
     }
   }
 
@@ -413,6 +427,7 @@ int method_order(IntegratorKind kind) {
       return 4;
     case IntegratorKind::automatic:
     case IntegratorKind::dopri5:
+    case IntegratorKind::bdf:
       break;
   }
   return 5;
@@ -600,7 +615,9 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
   std::int64_t seg_step0 = s.step;
   int refinements = 0;
   std::vector<bool> warned_fixed(4, false);
-  const bool need_backup_always = !m.contacts.empty();
+  // A step that exceeded a stability bound is rejected and retaken (never kept): its start is
+  // kept whenever a film or a contact can ask for a refinement.
+  const bool need_backup_always = !m.contacts.empty() || !m.bearings.empty();
   State check_start;  // the state at the start of the recorded window (resolution check)
   bool have_check = !revolving;
   if (!revolving) check_start = s;
@@ -750,9 +767,12 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
         wanted = std::min(kMinRefinement * ws.dt,
                           step_for_penetration(m, index, 2.0 * value, omega, safety, kind));
       }
-      if (auto_dt && refinements < kMaxRefinements) {
+      const bool at_cap = revolving && spr >= static_cast<int>(kMaxStepsPerRevolution);
+      if (auto_dt && refinements < kMaxRefinements && !at_cap) {
         ++refinements;
-        if (why == RefineReason::impact) s = backup;  // reject the overshooting step
+        // Reject the offending step (an impact overshoot, or a film eccentricity or penetration
+        // beyond the stability bound of dt: its state may already carry the instability).
+        s = backup;
         const double old_dt = dt_nominal;
         if (revolving) {
           spr = static_cast<int>(std::min(std::max(spr + 1.0, std::ceil(period / wanted)),
@@ -769,14 +789,18 @@ void run_fixed(const Model& m, const RunConfig& cfg, const State* start, const R
         seg_t0 = s.t;
         seg_step0 = s.step;
         seg_dt = ws.dt;
-        if (why == RefineReason::impact) continue;
+        continue;
       } else if (auto_dt) {
         diverge_at(r, ws, s,
                    m.element_names[why == RefineReason::film ? m.bearings[index].journal
                                                              : m.contacts[index].inner],
-                   std::string("the step cannot be refined further: ") + refine_name(why) +
-                       " at " + where,
+                   std::string("step limit reached (") +
+                       (at_cap ? "the cap of " + fmt(kMaxStepsPerRevolution) + " steps/rev"
+                               : std::to_string(kMaxRefinements) + " refinements") +
+                       "), the motion still finite: the step cannot be refined further: " +
+                       refine_name(why) + " at " + where,
                    wanted);
+        r.status = RunStatus::step_limit;  // a limit of the method, not a divergence
         if (backed_up) s = backup;
         break;
       } else if (!warned_fixed[static_cast<int>(why)]) {
@@ -1030,6 +1054,196 @@ void run_adaptive(const Model& m, const RunConfig& cfg, const State* start, cons
   finish_result(setup, ws, s, hooks, r);
 }
 
+// ---- Implicit steps: BDF through the registered stiff solver (core/run/integrators/implicit.h) ----
+// Every section is a step end (the solver's stop time), the orbit series comes from its dense
+// output on a uniform grid, contact onsets and separations are step ends (root finding; the
+// solver restarts there: the force has a kink), tangential histories are committed after each
+// step from the evaluation at its end, which also gives the contact and bearing series.
+void run_implicit(const Model& m, const RunConfig& cfg, const State* start, const RunHooks& hooks,
+                  const RunSetup& setup, Workspace& ws, RunResult& r) {
+  const double period = setup.period;
+  const bool revolving = setup.revolving;
+  const double t_stop = revolving ? 0.0 : std::max(cfg.duration, 0.0);
+  const StiffSolverFactory factory = stiff_solver_factory();
+  if (factory == nullptr) {
+    r.status = RunStatus::diverged;
+    r.divergence.reason = "integrator bdf needs the stiff solver library (rotordem_stiff, SUNDIALS "
+                          "CVODE), which this program does not link";
+    return;
+  }
+  if (!revolving && !(t_stop > 0.0)) {
+    r.status = RunStatus::diverged;
+    r.divergence.reason = "the drive speed is zero: give a duration";
+    return;
+  }
+  const double tolerance = cfg.tolerance > 0.0 ? cfg.tolerance : 1e-6;
+  const double length = error_length_scale(m);
+  const double w_ref = reference_omega(m, setup.omega, cfg.duration);
+  const double span = revolving ? period : t_stop;
+  ws.set_step(0.0);  // no rotation recurrence: step times are not on a grid
+  ws.integrator = IntegratorKind::bdf;
+
+  State s = start ? *start : initial_state(m, cfg);
+  if (s.contacts.size() != m.contacts.size()) s.contacts.assign(m.contacts.size(), {});
+  s.v_half.resize(0);
+  FirstOrderSystem sys(m, ws);
+  sys.committed = s.contacts;
+  sys.typical_q = length;
+  sys.typical_v = length * w_ref;
+  StiffOptions opt;
+  opt.rtol = 0.0;  // absolute per component: the error norm of dopri5 (units of the length scale)
+  opt.atol.resize(sys.size());
+  for (int d = 0; d < m.num_dof; ++d) {
+    const double unit = d < m.num_translational_dof ? length : 1.0;
+    opt.atol[d] = tolerance * unit;
+    opt.atol[m.num_dof + d] = tolerance * unit * w_ref;
+  }
+  opt.h_max = kAdaptiveMaxStepFraction * span;
+  std::unique_ptr<StiffSolver> solver = factory(sys, opt);
+  std::vector<double> y(sys.size()), yd(sys.size());
+  sys.pack(s, y.data());
+  if (!solver->reset(s.t, y.data())) {
+    r.status = RunStatus::diverged;
+    r.divergence.reason = "the stiff solver could not start: " + solver->last_error();
+    return;
+  }
+  r.step_limited_by = "accuracy (BDF local error control)";
+  const double t_tol = kLandingTolerance * kAdaptiveMinStepFraction * span;
+  const double t_begin = s.t;
+
+  Timeline line(cfg, hooks, ws.drive, s.t, revolving, 1e-9 * span);
+  Recorder rec(m, cfg, 0, r);
+  r.record_start_time = s.t;
+  const int per_rev = cfg.outputs.orbit_samples_per_revolution > 0
+                          ? cfg.outputs.orbit_samples_per_revolution
+                          : std::max(1, kAdaptiveOrbitSamples /
+                                            std::max(1, cfg.outputs.orbit_decimation));
+  const double out_dt = period / per_rev;
+  double out_t0 = s.t;
+  std::int64_t out_j = 1;
+  State dense = s;
+  auto section = [&](const State& at, double ts, std::int64_t k) {
+    if (line.on_section(at, ts, k, rec, ws, r)) {
+      out_t0 = ts;
+      out_j = 1;
+    }
+  };
+  if (revolving) {
+    while (line.time(line.next_k) <= s.t + t_tol) {
+      section(s, s.t, line.next_k);
+      ++line.next_k;
+    }
+  } else {
+    rec.begin(s, ws);
+  }
+  const bool contacts = !m.contacts.empty();
+  std::int64_t polls = 0;
+  double first_step = 0.0;
+  while (true) {
+    if (revolving) {
+      if (line.recording && s.t >= line.end_time() - t_tol) break;
+    } else if (s.t >= t_stop - t_tol) {
+      break;
+    }
+    const double t_target = revolving ? line.time(line.next_k) : t_stop;
+    const double t0 = s.t;
+    double t1 = t0;
+    const StiffStepStatus st = solver->step(t_target, &t1, y.data());
+    if (st == StiffStepStatus::failure) {
+      sys.unpack(y.data(), t0, s);
+      // The solver gave up (repeated error-test or Newton failures at its smallest step): a
+      // limit of the method, unless the state itself is no longer finite.
+      const bool finite = std::isfinite(s.q.sum() + s.v.sum());
+      diverge_at(r, ws, s, std::string(),
+                 (finite ? "the implicit solver reached its limit (the motion was still finite): "
+                         : "non-finite state in the implicit solver: ") +
+                     solver->last_error(),
+                 0.0);
+      if (finite) r.status = RunStatus::step_limit;
+      break;
+    }
+    if (first_step == 0.0) first_step = t1 - t0;
+    sys.unpack(y.data(), t1, s);
+    ++s.step;
+    if (!std::isfinite(s.q.sum() + s.v.sum())) {
+      diverge_at(r, ws, s, std::string(), "non-finite state (numerical instability)", 0.0);
+      break;
+    }
+    // The evaluation at the step end: committed tangential histories, the rub statistics and
+    // the contact and bearing series.
+    if (contacts || (line.recording && rec.wants_forces())) {
+      ws.fault = StepFault::none;
+      evaluate_forces(m, s.t, s.q, s.v, s.contacts, t1 - t0, ws, ws.force);
+      if (ws.fault == StepFault::penetration) {
+        const ContactPair& c = m.contacts[ws.fault_contact];
+        diverge_at(r, ws, s, m.element_names[c.inner],
+                   "penetration of contact " + c.name + " beyond " + fmt(c.max_penetration) +
+                       " m: the contact cannot carry the load (stiffer law or softer impact)",
+                   0.0);
+        break;
+      }
+      s.contacts = ws.trial_contacts;
+      sys.committed = s.contacts;
+    }
+    if (line.recording) {
+      rec.implicit_step(s, ws, t1 - t0);
+      if (rec.wants_forces()) rec.sample_forces(t1, ws);
+      if (revolving) {
+        const double t_end = line.end_time();
+        while (rec.wants_orbit()) {
+          const double to = out_t0 + static_cast<double>(out_j) * out_dt;
+          if (to > t1 + t_tol || to > t_end + t_tol) break;
+          if (std::fabs(to - t1) <= t_tol || !solver->dense(to, yd.data())) {
+            dense.q = s.q;
+            dense.v = s.v;
+            dense.t = t1;
+          } else {
+            sys.unpack(yd.data(), to, dense);
+          }
+          rec.sample_orbit(dense, ws);
+          rec.extremes(dense);
+          ++out_j;
+        }
+      } else {
+        rec.sample_orbit(s, ws);
+      }
+    }
+    while (revolving) {  // sections are step ends (the stop time)
+      const double ts = line.time(line.next_k);
+      if (ts > t1 + t_tol) break;
+      if (std::fabs(ts - t1) <= t_tol) {
+        s.t = ts;
+        section(s, ts, line.next_k);
+      } else if (solver->dense(ts, yd.data())) {  // not expected: only if the stop was skipped
+        sys.unpack(yd.data(), ts, dense);
+        dense.contacts = s.contacts;
+        section(dense, ts, line.next_k);
+      }
+      ++line.next_k;
+    }
+    if (st == StiffStepStatus::root) {  // a contact closes or opens: restart on the new branch
+      sys.pack(s, y.data());
+      if (!solver->reset(s.t, y.data())) {
+        diverge_at(r, ws, s, std::string(), "the stiff solver could not restart: " +
+                                                solver->last_error(), 0.0);
+        r.status = RunStatus::step_limit;
+        break;
+      }
+    }
+    if (++polls % kPollSteps == 0 &&
+        cancelled(hooks, r, revolving ? line.progress() : s.t / t_stop)) {
+      break;
+    }
+  }
+  rec.finish(static_cast<double>(line.keep()));
+  const double revolutions = revolving ? (s.t - t_begin) / period : 0.0;
+  r.dt = first_step;
+  r.steps_per_revolution =
+      revolutions > 0.0 ? static_cast<int>(std::lround(static_cast<double>(s.step) / revolutions))
+                        : 0;
+  finish_result(setup, ws, s, hooks, r);
+}
+
 }  // namespace
 
 State initial_state(const Model& m, const RunConfig& cfg) {
@@ -1055,10 +1269,30 @@ RevolutionAdvancer::RevolutionAdvancer(const Model& m, IntegratorKind kind,
     set_error_weights(m, tolerance > 0.0 ? tolerance : 1e-6, error_length_scale(m), omega, ws_);
     ws_.set_step(0.0);
   }
+  if (kind_ == IntegratorKind::bdf && stiff_solver_factory() != nullptr) {
+    ws_.set_step(0.0);
+    const double tol = tolerance > 0.0 ? tolerance : 1e-6;
+    const double length = error_length_scale(m);
+    sys_ = std::make_unique<FirstOrderSystem>(m, ws_);
+    sys_->typical_q = length;
+    sys_->typical_v = length * omega;
+    StiffOptions opt;
+    opt.atol.resize(sys_->size());
+    for (int d = 0; d < m.num_dof; ++d) {
+      const double unit = d < m.num_translational_dof ? length : 1.0;
+      opt.atol[d] = tol * unit;
+      opt.atol[m.num_dof + d] = tol * unit * omega;
+    }
+    opt.h_max = kAdaptiveMaxStepFraction * period_;
+    solver_ = stiff_solver_factory()(*sys_, opt);
+    y_.resize(sys_->size());
+  }
 }
 
+RevolutionAdvancer::~RevolutionAdvancer() = default;
+
 void RevolutionAdvancer::prepare(State& s) {
-  if (kind_ != IntegratorKind::dopri5) {
+  if (kind_ != IntegratorKind::dopri5 && kind_ != IntegratorKind::bdf) {
     start_integration(m_, kind_, dt_, s, ws_, false);
   } else {
     s.v_half.resize(0);
@@ -1068,6 +1302,22 @@ void RevolutionAdvancer::prepare(State& s) {
 bool RevolutionAdvancer::advance(State& s, bool replay) {
   const double t0 = s.t;
   const std::int64_t k0 = s.step;
+  if (kind_ == IntegratorKind::bdf) {
+    if (!solver_) return false;
+    sys_->committed = s.contacts;
+    sys_->pack(s, y_.data());
+    if (!solver_->reset(t0, y_.data())) return false;
+    const double t_end = t0 + period_;
+    double t = t0;
+    while (t < t_end) {
+      const StiffStepStatus st = solver_->step(t_end, &t, y_.data());
+      if (st == StiffStepStatus::failure) return false;
+      if (st == StiffStepStatus::root && !solver_->reset(t, y_.data())) return false;
+      if (t >= t_end - kLandingTolerance * kAdaptiveMinStepFraction * period_) break;
+    }
+    sys_->unpack(y_.data(), t_end, s);
+    return std::isfinite(s.q.sum() + s.v.sum());
+  }
   if (kind_ != IntegratorKind::dopri5) {
     for (int i = 0; i < steps_; ++i) {
       if (!step(m_, s, ws_)) return false;
@@ -1146,8 +1396,25 @@ RunResult simulate(const Model& m, const RunConfig& cfg, const State* start, con
   r.integrator = integrator_name(kind);
   if (kind == IntegratorKind::dopri5) {
     run_adaptive(m, cfg, start, hooks, setup, ws, r);
+  } else if (kind == IntegratorKind::bdf) {
+    run_implicit(m, cfg, start, hooks, setup, ws, r);
   } else {
     run_fixed(m, cfg, start, hooks, kind, setup, ws, r);
+  }
+  // automatic never ends on a step limit of its explicit method while an implicit one exists:
+  // the run is repeated with BDF, and says so.
+  if (cfg.integrator == IntegratorKind::automatic && r.status == RunStatus::step_limit &&
+      kind != IntegratorKind::bdf && stiff_solver_factory() != nullptr) {
+    const std::string first = r.integrator + ": " + r.divergence.reason;
+    RunResult again;
+    again.speed_rpm = r.speed_rpm;
+    again.integrator = integrator_name(IntegratorKind::bdf);
+    again.integrator_reason = r.integrator_reason + "; switched to bdf after " + first;
+    Workspace ws2(m);
+    ws2.drive = ws.drive;
+    run_implicit(m, cfg, start, hooks, setup, ws2, again);
+    again.force_evaluations += r.force_evaluations;
+    return again;
   }
   return r;
 }

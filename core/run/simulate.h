@@ -28,6 +28,7 @@
 
 #include <atomic>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "core/model/model.h"
@@ -60,10 +61,17 @@ RunResult simulate(const Model& m, const RunConfig& cfg, const State* start = nu
 // the length scale) and `replay = true` repeats exactly the steps of the last non-replay call,
 // so that a nearby trajectory sees the same discretisation instead of the noise of a different
 // step sequence (which at tolerance >> 1e-9 would swamp a 1e-9 separation).
+class FirstOrderSystem;
+class StiffSolver;
+
+// bdf: every advance restarts the stiff solver at the state and integrates one revolution at
+// `tolerance` (a BDF step sequence cannot be replayed: the caller asks for a tolerance far below
+// the separation it measures, so that both trajectories carry the same negligible error).
 class RevolutionAdvancer {
  public:
   RevolutionAdvancer(const Model& m, IntegratorKind kind, int steps_per_revolution, double omega,
                      double tolerance);
+  ~RevolutionAdvancer();
   // Before the first advance of a state (leapfrog family: the half-step velocity).
   void prepare(State& s);
   // One revolution; false when the state diverged.
@@ -77,6 +85,9 @@ class RevolutionAdvancer {
   int steps_ = 0;
   double period_ = 0.0, dt_ = 0.0, h_ = 0.0;
   std::vector<double> replay_;  // accepted dopri5 steps of the last non-replay revolution
+  std::unique_ptr<FirstOrderSystem> sys_;  // bdf
+  std::unique_ptr<StiffSolver> solver_;
+  std::vector<double> y_;
 };
 
 // rpm -> rad/s.

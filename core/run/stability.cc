@@ -58,6 +58,8 @@ bool stable_step(double w2, double c, double dt, IntegratorKind kind) {
       }
       return true;
     }
+    case IntegratorKind::bdf:
+      return true;  // A(alpha)-stable: a damped oscillator never limits the step
   }
   return false;
 }
@@ -200,7 +202,7 @@ double pair_critical(const Model& m, const DofLoads& l, int a, int b, double k, 
 }  // namespace
 
 double critical_step(double k, double c, double m, IntegratorKind kind) {
-  if (k <= 0.0 && c <= 0.0) return kInf;
+  if ((k <= 0.0 && c <= 0.0) || kind == IntegratorKind::bdf) return kInf;
   const double scale = std::min(k > 0.0 ? 2.0 / std::sqrt(k / m) : kInf, c > 0.0 ? 2.0 * m / c : kInf);
   // Bracket the first unstable step on a geometric ladder, then bisect.
   double lo = 0.0, hi = scale / 64.0;

@@ -41,6 +41,10 @@ constexpr int kLyapunovBlocks = 10;
 constexpr int kLyapunovMinWindowIntervals = 100;
 // Separation of the perturbed trajectory, in units of the length scale (physics.md §5.2(a)).
 constexpr double kLyapunovSeparation = 1e-9;
+// bdf (no replay of a step sequence): the tolerance of both trajectories, 1e-3 of the separation.
+constexpr double kBdfLyapunovTolerance = 1e-12;
+// BDF steps per revolution in the cost estimate (the light/heavy journal rotors at 1e-6: 150-400).
+constexpr double kBdfEstimatedStepsPerRevolution = 400.0;
 // Cost model of estimate_cost: seconds per force evaluation and element, measured on the
 // 2-core CI machine class with the Adiletta rig (tests/bench/).
 constexpr double kSecondsPerElementEvaluation = 2.0e-8;
@@ -221,12 +225,16 @@ analysis::LyapunovResult lyapunov_exponent(const Model& m, const RunResult& run,
   const IntegratorKind kind = run.integrator == "rk4"                  ? IntegratorKind::rk4
                               : run.integrator == "central_difference" ? IntegratorKind::central_difference
                               : run.integrator == "dopri5"             ? IntegratorKind::dopri5
+                              : run.integrator == "bdf"                ? IntegratorKind::bdf
                                                                        : IntegratorKind::leapfrog;
   const std::vector<State>& window = run.section_states;
   const bool from_window = kind == IntegratorKind::rk4 && !(m.drive.run_up_duration > 0.0) &&
                            static_cast<int>(window.size()) >
                                kLyapunovTransient + kLyapunovMinWindowIntervals;
-  RevolutionAdvancer stepper(m, kind, run.steps_per_revolution, omega, tolerance);
+  // bdf: both trajectories at a tolerance far below the separation (its step sequence cannot be
+  // replayed; at the run's tolerance the integration error would swamp a 1e-9 separation).
+  RevolutionAdvancer stepper(m, kind, run.steps_per_revolution, omega,
+                             kind == IntegratorKind::bdf ? kBdfLyapunovTolerance : tolerance);
   State reference = from_window ? window.front() : run.final_state;
   stepper.prepare(reference);
   State perturbed = reference;
@@ -381,8 +389,14 @@ JobCost estimate_cost(const JobDesc& job, const Model& model) {
     const IntegratorKind kind = cfg.integrator == IntegratorKind::automatic
                                     ? choose_integrator(model, cfg, omega).kind
                                     : cfg.integrator;
+    // BDF's steps are set by accuracy, not by the explicit stability limit above.
+    if (kind == IntegratorKind::bdf) spr = kBdfEstimatedStepsPerRevolution;
     // Force evaluations per step: RK4 4, Dormand-Prince 6 (FSAL), the leapfrog family 1.
-    const double evals = kind == IntegratorKind::rk4 ? 4.0 : kind == IntegratorKind::dopri5 ? 6.0 : 1.0;
+    // BDF: ~1.5 evaluations per step plus the Jacobian columns (select.cc's cost model).
+    const double evals = kind == IntegratorKind::rk4      ? 4.0
+                         : kind == IntegratorKind::dopri5 ? 6.0
+                         : kind == IntegratorKind::bdf    ? 1.5 + 0.1 * model.num_dof
+                                                          : 1.0;
     cost.revolutions += revs;
     cost.steps += revs * spr;
     cost.force_evaluations += revs * spr * evals;

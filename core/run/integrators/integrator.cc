@@ -18,6 +18,8 @@ const char* integrator_name(IntegratorKind kind) {
       return "rk4";
     case IntegratorKind::dopri5:
       return "dopri5";
+    case IntegratorKind::bdf:
+      return "bdf";
   }
   return "unknown";
 }
@@ -52,7 +54,8 @@ bool step(const Model& m, State& s, Workspace& ws) {
     case IntegratorKind::rk4:
       return detail::step_rk4(m, s, ws);
     case IntegratorKind::dopri5:
-      break;  // adaptive: driven by core/run/integrators/dopri5.h, not by fixed steps
+    case IntegratorKind::bdf:
+      break;  // adaptive: driven by the run loop (dopri5.h, implicit.h), not by fixed steps
   }
   return false;
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/run/integrators/implicit.h"
 #include "core/run/stability.h"
 
 namespace rotordem::core {
@@ -14,6 +15,20 @@ namespace {
 constexpr int kMultiSpanLinks = 3;
 // Steps per revolution that RK4's stability alone needs beyond which a smooth scene is stiff.
 constexpr double kStiffSteps = 1000.0;
+
+// Implicit BDF cost model (evaluations per revolution, in units of one force evaluation): steps
+// per revolution that the accuracy needs on the film rotors measured in tests/bench (light and
+// heavy journal rotor: 150-400 at tolerance 1e-6), Newton iterations per step, and a Jacobian
+// (2 evaluations per column colour) every kBdfStepsPerJacobian steps (CVODE's default reuse);
+// the dense LU is counted as n^3/3 flops against kFlopsPerEvaluationPerDof flops per evaluation
+// and DOF. BDF is chosen when the explicit method's stability-bound cost is kBdfAdvantage times
+// this estimate (the margin covers the model's uncertainty: BDF's Poincare map is not exactly
+// periodic either, so it is taken only where it clearly wins).
+constexpr double kBdfStepsPerRevolution = 400.0;
+constexpr double kBdfEvaluationsPerStep = 1.5;
+constexpr double kBdfStepsPerJacobian = 20.0;
+constexpr double kFlopsPerEvaluationPerDof = 200.0;
+constexpr double kBdfAdvantage = 3.0;
 
 // The flexible-link bound below: the pair counts as unreachable only when the journals' reach
 // plus this many times the bounded relative deflection is still inside the gap.
@@ -90,6 +105,17 @@ bool unreachable_through_links(const Model& m, const ContactPair& c, double omeg
   return reach + kFlexibleReachMargin * deflection < c.gap;
 }
 
+// The BDF cost model: force evaluations per revolution, the dense linear algebra included.
+double bdf_evaluations_per_revolution(const Model& m) {
+  const double n = 2.0 * m.num_dof;
+  // Column colours of the finite-difference Jacobian: at most num_dof (no colouring assumed).
+  const double jacobian = 2.0 * m.num_dof;
+  const double lu = n * n * n / 3.0 / (kFlopsPerEvaluationPerDof * std::max(1, m.num_dof));
+  return kBdfStepsPerRevolution *
+         (kBdfEvaluationsPerStep + (jacobian + lu) / kBdfStepsPerJacobian + n * n /
+                                   (kFlopsPerEvaluationPerDof * std::max(1, m.num_dof)));
+}
+
 }  // namespace
 
 const char* regime_name(SceneRegime regime) {
@@ -143,10 +169,32 @@ IntegratorChoice choose_integrator(const Model& m, const RunConfig& cfg, double 
     case SceneRegime::multi_span:
     case SceneRegime::structural: {
       // Stiff (stability, not accuracy, sets the step): leapfrog has the largest stable step
-      // per evaluation (2/omega against RK4's 2.83/omega for 4 evaluations).
+      // per evaluation (2/omega against RK4's 2.83/omega for 4 evaluations); an implicit BDF
+      // step is not bounded by stability at all: it wins when the explicit stability cost is
+      // well above its accuracy cost (cost model above).
       const double period = 2.0 * std::numbers::pi / omega;
       const StepLimits rk4 = estimate_step(m, omega, 0.5, IntegratorKind::rk4);
       const StepLimits lf = estimate_step(m, omega, 0.5, IntegratorKind::leapfrog);
+      const double explicit_cost = std::min(std::isfinite(rk4.dt) ? 4.0 * period / rk4.dt : 0.0,
+                                            std::isfinite(lf.dt) ? period / lf.dt : 0.0);
+      const double bdf_cost = bdf_evaluations_per_revolution(m);
+      if (stiff_solver_factory() != nullptr && std::isfinite(rk4.dt) &&
+          period / rk4.dt > kStiffSteps && explicit_cost > kBdfAdvantage * bdf_cost) {
+        // The fastest eigenvalue of the linearised system (film damping over journal mass,
+        // shaft modes) from RK4's stability limit: |lambda| ~ 2.8 / dt_stable.
+        const double lambda = 2.8 / rk4.dt_stable;
+        out.kind = IntegratorKind::bdf;
+        out.reason = std::string(regime_name(out.regime)) + ": stiff (fastest eigenvalue ~" +
+                     std::to_string(static_cast<long long>(lambda)) + " 1/s, " + rk4.limited_by +
+                     "; RK4 would need " + std::to_string(static_cast<long long>(period / rk4.dt)) +
+                     " steps/rev for stability alone, ~" +
+                     std::to_string(static_cast<long long>(explicit_cost)) +
+                     " evaluations/rev explicit against ~" +
+                     std::to_string(static_cast<long long>(bdf_cost)) +
+                     " for BDF): implicit BDF (" + stiff_solver_name() +
+                     "), steps set by accuracy alone";
+        break;
+      }
       if (std::isfinite(rk4.dt) && period / rk4.dt > kStiffSteps && lf.dt > 0.25 * rk4.dt) {
         out.kind = IntegratorKind::leapfrog;
         out.reason = std::string(regime_name(out.regime)) + ": stiff (RK4 would need " +

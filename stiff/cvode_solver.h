@@ -1,0 +1,32 @@
+// rotordem_stiff: the implicit integrator behind `integrator: bdf`, SUNDIALS CVODE.
+//
+// Why a library and why this one: a stiff solver (variable-order BDF, Newton iterations with a
+// reused Jacobian, error control, dense output, root finding) is a well-studied piece of
+// numerical software that CVODE (LLNL, BSD-3, Debian's libsundials-dev 6.4) provides and keeps;
+// writing one by hand would re-implement it less well. The core stays Eigen-only: it defines the
+// interface (core/run/integrators/implicit.h: the first-order system, its finite-difference
+// Jacobian and the contact root functions) and this library implements it; the CLI and the
+// server link it and call register_cvode() at startup.
+//
+// Configuration: CVODE BDF (orders 1-5, CV_BDF with Newton iteration), a dense direct linear
+// solver (SUNLinSol_Dense on a SUNDenseMatrix: the rotors here have tens to hundreds of DOFs,
+// O(n^3) per Jacobian update, O(n^2) per solve) with the core's Jacobian (dense, coloured
+// forward differences of the force evaluation), absolute tolerances per component (rtol 0), the
+// run's stop times, the contact gaps as root functions. Every CVODE object is created at setup;
+// a step allocates nothing.
+#pragma once
+
+#include <memory>
+
+#include "core/run/integrators/implicit.h"
+
+namespace rotordem::stiff {
+
+// A CVODE BDF solver for `system` (the system must outlive it).
+std::unique_ptr<core::StiffSolver> make_cvode_solver(core::FirstOrderSystem& system,
+                                                     const core::StiffOptions& options);
+
+// Registers make_cvode_solver as the core's stiff solver ("SUNDIALS CVODE <version>").
+void register_cvode();
+
+}  // namespace rotordem::stiff
