@@ -59,6 +59,10 @@ constexpr double kAdaptiveMinStepFraction = 1e-12;
 // (the step starts at the event), and a step is truncated at most this often.
 constexpr double kEventMinTheta = 1e-6;
 constexpr int kMaxEventTruncations = 3;
+// bdf: the local tolerance given to the solver, as a fraction of the requested one. The request
+// is read as the Poincare error; BDF's global error is 10-150x its local tolerance on the journal
+// rotors of tests/bench (light 12000 rpm: local 1e-6 -> 1.5e-4 C, 1e-8 -> 1.1e-6 C; heavy: 10x).
+constexpr double kBdfLocalFraction = 1e-2;
 // More rejected than this fraction of the accepted steps: the scene is stiff for dopri5.
 constexpr double kRejectedWarningFraction = 0.2;
 
@@ -1093,10 +1097,11 @@ void run_implicit(const Model& m, const RunConfig& cfg, const State* start, cons
   StiffOptions opt;
   opt.rtol = 0.0;  // absolute per component: the error norm of dopri5 (units of the length scale)
   opt.atol.resize(sys.size());
+  const double local = kBdfLocalFraction * tolerance;
   for (int d = 0; d < m.num_dof; ++d) {
     const double unit = d < m.num_translational_dof ? length : 1.0;
-    opt.atol[d] = tolerance * unit;
-    opt.atol[m.num_dof + d] = tolerance * unit * w_ref;
+    opt.atol[d] = local * unit;
+    opt.atol[m.num_dof + d] = local * unit * w_ref;
   }
   opt.h_max = kAdaptiveMaxStepFraction * span;
   std::unique_ptr<StiffSolver> solver = factory(sys, opt);

@@ -11,8 +11,9 @@ State z = (x_d, y_d, x_l, y_l, x_r, y_r, and the six velocities). Started at res
 centres; DISCARD revolutions discarded, KEEP Poincare sections kept (drive phase 0).
 
 Error measure: max over the KEEP sections and the three bodies of |x|/C, |y|/C, |vx|/(C omega),
-|vy|/(C omega) against a reference (scipy Radau at rtol 1e-12, atol 1e-13 C; and rotordem's bdf
-at 1e-10, which must agree with it: their difference is printed as the floor).
+|vy|/(C omega) against a reference: rotordem's bdf at --ref-tol (1e-11) when --rotordem is given
+(scipy Radau at 1e-12 needs many minutes in Python), else scipy Radau at rtol 1e-12. The floor
+printed first is scipy LSODA at 1e-10 against that reference: the two codes' agreement.
 
 Methods timed here in one run: scipy LSODA and BDF (finite-difference Jacobians, the default of
 solve_ivp, as a Python user would write it) over a tolerance ladder, and `rotordem simulate
@@ -152,9 +153,7 @@ def run_rotordem(binary, scene, rpm, integrator, tol, discard, keep, C):
         if proc.returncode != 0 or line.get("status") != "completed":
             return dict(wall=line.get("wall_time_s", wall_process), wall_process=wall_process,
                         pts=None, line=line, stderr=proc.stderr[-500:])
-        res = json.load(open(out))
-        run = res.get("result", res)
-        series = {p_["element"]: p_ for p_ in run["poincare"]}
+        series = json.load(open(out))["series"]["poincare"]
         cols = []
         for q in ("x", "y"):
             for e in ("disk", "journal_left", "journal_right"):
@@ -185,6 +184,7 @@ def main():
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--tols", default="1e-4,1e-5,1e-6,1e-7,1e-8")
     ap.add_argument("--out", default="")
+    ap.add_argument("--ref-tol", type=float, default=1e-11)
     args = ap.parse_args()
     p = load(SCENES[args.scene])
     omega = args.rpm * math.pi / 30.0
@@ -193,13 +193,15 @@ def main():
           f"centres {lam.real:.3e} {lam.imag:+.3e}i 1/s "
           f"({abs(lam) * 2 * math.pi / omega:.3e} per revolution)", flush=True)
     tols = [float(t) for t in args.tols.split(",")]
-    _, _, ref = run_scipy(p, args.rpm, "Radau", 1e-12, args.discard, args.keep)
     rows = []
     if args.rotordem:
-        r = run_rotordem(args.rotordem, SCENES[args.scene], args.rpm, "bdf", 1e-10, args.discard,
-                         args.keep, p["C"])
-        print(f"  floor: rotordem bdf 1e-10 vs scipy Radau 1e-12: {err(r['pts'], ref):.3g} "
+        ref = run_rotordem(args.rotordem, SCENES[args.scene], args.rpm, "bdf", args.ref_tol,
+                           args.discard, args.keep, p["C"])["pts"]
+        _, _, check = run_scipy(p, args.rpm, "LSODA", 1e-10, args.discard, args.keep)
+        print(f"  floor: scipy LSODA 1e-10 vs rotordem bdf {args.ref_tol:g}: {err(check, ref):.3g} "
               f"(units of C)", flush=True)
+    else:
+        _, _, ref = run_scipy(p, args.rpm, "Radau", 1e-12, args.discard, args.keep)
     med = lambda xs: sorted(xs)[len(xs) // 2]
     # Interleaved: each tolerance runs scipy and rotordem back to back, repeats alternate, so
     # that the machine's load hits both alike.

@@ -278,10 +278,16 @@ int dopri5_penetration_fault(const Model& m, const Workspace& ws) {
 
 ContactStepSummary dopri5_contact_summary(const Workspace& ws, double h, int c) {
   ContactStepSummary out;
+  // In contact when an accepted state (the step end) penetrates: the inner stages are
+  // lower-order states, and counting their penetrations reported hundreds of impacts for an
+  // orbit that never touches (issue 14). Onsets that matter are step ends (contact events).
+  const bool at_start = ws.stage_contact[0][c].penetration > 0.0;
+  const bool at_end = ws.stage_contact[kStages - 1][c].penetration > 0.0;
+  out.in_contact = at_end;
+  if (!at_start && !at_end) return out;
   for (int i = 0; i < kStages; ++i) {
     const ContactEval& ev = ws.stage_contact[i][c];
     if (ev.penetration <= 0.0) continue;
-    if (i > 0) out.in_contact = true;
     if (i < kStages - 1) out.impulse += h * kA[kStages - 1][i] * ev.normal_force;
     // Peaks from the step ends only: the inner stage states are lower-order approximations.
     if (i != 0 && i != kStages - 1) continue;

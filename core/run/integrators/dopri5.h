@@ -81,8 +81,8 @@ int dopri5_contact_event(const Model& m, Workspace& ws, double h, double min_the
 double approach_speed(const Model& m, const ContactPair& c, const Eigen::VectorXd& q,
                       const Eigen::VectorXd& v);
 
-// What one accepted step did at contact pair c (for the rub statistics): in contact at some
-// stage, sliding at the end, the largest stage normal force and penetration, and the normal
+// What one accepted step did at contact pair c (for the rub statistics): in contact at its end
+// (an accepted state; inner stages do not count), sliding at the end, the largest stage normal force and penetration, and the normal
 // impulse h sum_i b_i F_n,i [N s]. Valid until the next trial.
 struct ContactStepSummary {
   bool in_contact = false;
