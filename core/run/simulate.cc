@@ -60,9 +60,10 @@ constexpr double kAdaptiveMinStepFraction = 1e-12;
 constexpr double kEventMinTheta = 1e-6;
 constexpr int kMaxEventTruncations = 3;
 // bdf: the local tolerance given to the solver, as a fraction of the requested one. The request
-// is read as the Poincare error; BDF's global error is 10-150x its local tolerance on the journal
-// rotors of tests/bench (light 12000 rpm: local 1e-6 -> 1.5e-4 C, 1e-8 -> 1.1e-6 C; heavy: 10x).
-constexpr double kBdfLocalFraction = 1e-2;
+// is read as the Poincare error; BDF's global error is 10-400x its local tolerance on the journal
+// rotors of tests/bench (light 12000 rpm: local 1e-6 -> 1.5e-4 C, 1e-7 -> 3.9e-5, 1e-8 -> 1.1e-6;
+// heavy: 10x); 1e-3 keeps every rung of the light rotor's ladder within the request.
+constexpr double kBdfLocalFraction = 1e-3;
 // More rejected than this fraction of the accepted steps: the scene is stiff for dopri5.
 constexpr double kRejectedWarningFraction = 0.2;
 

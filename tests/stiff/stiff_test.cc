@@ -90,7 +90,7 @@ TEST_F(Stiff, JeffcottAmplitudeMatchesTheClosedForm) {
 }
 
 // The heavy-journal rotor at 12000 rpm: BDF and dopri5, both tight, give the same Poincare
-// points; BDF at 1e-6 stays within what it is asked (run_implicit gives the solver 1/100 of it
+// points; BDF at 1e-6 stays within what it is asked (run_implicit gives the solver 1/1000 of it
 // as the local tolerance: the global error accumulates over the revolution).
 TEST_F(Stiff, HeavyJournalRotorAgreesWithDopri5) {
   constexpr double kRpm = 12000.0, kDiscard = 30.0, kKeep = 4.0;
