@@ -12,6 +12,9 @@ endif()
 option(ROTORDEM_WERROR "Treat warnings as errors on rotordem targets" ON)
 option(ROTORDEM_BUILD_TESTS "Build the test suite" ON)
 option(ROTORDEM_BUILD_SERVER "Build the HTTP server (Boost.Beast, SQLite)" ON)
+# libFuzzer targets (tests/fuzz): needs clang; every target is built with ASan and UBSan and
+# coverage instrumentation. Use a build directory of its own (tests/fuzz/run.sh does).
+option(ROTORDEM_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
 
 # Never -ffast-math: it turns isnan into false and silences divergence checks (STYLE.md).
 add_library(rotordem_warnings INTERFACE)
@@ -30,9 +33,25 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
 find_package(Threads REQUIRED)
 
+if(ROTORDEM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "ROTORDEM_FUZZ needs clang (CXX=clang++ CC=clang); got "
+                        "${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  # Libraries get the coverage instrumentation (fuzzer-no-link); the fuzz executables link
+  # libFuzzer's main (tests/fuzz/CMakeLists.txt). UBSan findings abort, so they are crashes.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined
+                      -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(core)
 add_subdirectory(api)
 add_subdirectory(server)
+
+if(ROTORDEM_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 
 if(ROTORDEM_BUILD_TESTS)
   enable_testing()

@@ -1,8 +1,19 @@
 # rotordem serve in a container.
 #
 #   docker build -t rotordem .
-#   docker run -d --name rotordem -p 8080:8080 -v rotordem-data:/data rotordem [--workers 4 ...]
+#   docker run -d --name rotordem -p 127.0.0.1:8080:8080 -v rotordem-data:/data \
+#     -v "$PWD/tokens.json:/run/secrets/rotordem_tokens:ro" \
+#     rotordem --tokens /run/secrets/rotordem_tokens [--workers 4 ...]
 #   docker stop -t 40 rotordem        # SIGTERM: drains (drain_grace 30 s + 5 s for requests)
+#
+# Publishing safely: the server listens on 0.0.0.0 inside the container, which is not loopback,
+# so it refuses to start without API tokens: mount a tokens file (SHA-256 of each token, made
+# with `rotordem token-hash --generate`; README "Tokens and scopes") as a secret and pass
+# --tokens, or pass --insecure-no-auth only when a proxy in front authenticates every request.
+# The server speaks plain HTTP: publish the port on loopback or a private network and put a
+# TLS-terminating reverse proxy in front, so tokens never cross a network in clear. Browser
+# pages on other origins need --cors-origins (their exact origins). /livez and /readyz need no
+# token (the HEALTHCHECK below); /metrics needs an admin token.
 #
 # Two stages: a Debian bookworm build stage with the -dev packages (the same Debian packages as
 # scripts/install_deps.sh, without the test ones), and a bookworm-slim runtime stage with only

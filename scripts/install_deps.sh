@@ -13,6 +13,9 @@ packages=(
   libgtest-dev googletest
   python3 python3-numpy python3-h5py python3-matplotlib python3-jsonschema  # tests, plots
   curl                   # examples and server tests
+  clang libclang-rt-14-dev  # tests/fuzz: libFuzzer with ASan/UBSan (clang's runtime libraries)
+  chromium               # tests/server/test_browser_cors.py: a real browser on another origin
+  wrk                    # tests/bench/http_load.py: the HTTP load benchmark
 )
 
 missing=()

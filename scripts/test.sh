@@ -5,5 +5,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install_deps.sh
 dir=$(scripts/build.sh RelWithDebInfo | tail -n 1)
-cd "$dir"
-ctest --output-on-failure --timeout 900 -j"$(nproc)"
+(cd "$dir" && ctest --output-on-failure --timeout 900 -j"$(nproc)")
+# libFuzzer targets (own build dir, clang + ASan/UBSan): each runs ROTORDEM_FUZZ_SECONDS
+# (default 60); a crash, sanitizer report, leak or hang fails. ROTORDEM_FUZZ_SECONDS=0 skips.
+fuzz_seconds="${ROTORDEM_FUZZ_SECONDS:-60}"
+if [ "$fuzz_seconds" != 0 ]; then
+  tests/fuzz/run.sh "$fuzz_seconds"
+fi

@@ -6,6 +6,9 @@
 #include "server/cli_commands.h"
 #ifdef ROTORDEM_WITH_SERVER
 #include "server/http/serve.h"
+namespace rotordem::server {
+int token_hash_main(int argc, char** argv);  // server/http/auth.cc
+}  // namespace rotordem::server
 #endif
 
 namespace rotordem::cli {
@@ -24,6 +27,7 @@ Commands:
   validate FILE.json    check a scene or a job document and print every error
   modes SCENE.json      natural frequencies and mode shapes (lateral, torsion), span reduction
   serve                 start the HTTP service (job queue, worker pool, JSON and HDF5 results)
+  token-hash            the SHA-256 of an API token for serve's tokens file (--generate: a new one)
 
 Run `rotordem <command> --help` for the options of a command.
 Exit codes: 0 ok, 1 invalid input, 2 usage error, 3 run diverged, 4 output not written.
@@ -43,6 +47,7 @@ int main(int argc, char** argv) {
   if (command == "modes") return rotordem::cli::modes_main(argc, argv);
 #ifdef ROTORDEM_WITH_SERVER
   if (command == "serve") return rotordem::server::serve_main(argc, argv);
+  if (command == "token-hash") return rotordem::server::token_hash_main(argc, argv);
 #endif
   std::cerr << "rotordem: unknown command \"" << command << "\"\n\n" << kUsage;
   return rotordem::cli::kExitUsage;

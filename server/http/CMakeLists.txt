@@ -15,7 +15,9 @@ add_custom_command(
   VERBATIM)
 
 add_library(rotordem_server STATIC
+  auth.cc
   config.cc
+  cors.cc
   healthcheck.cc
   job_queue.cc
   job_service.cc
@@ -27,6 +29,7 @@ add_library(rotordem_server STATIC
   router.cc
   serve.cc
   session.cc
+  sha256.cc
   worker_pool.cc
   ${_rotordem_openapi_cc}
 )

@@ -13,13 +13,18 @@
 #include <thread>
 #include <type_traits>
 
+#include "server/http/auth.h"
+#include "server/http/cors.h"
+
 namespace rotordem::server {
 
 namespace {
 
 using nlohmann::json;
 
-enum class Kind { text, number };  // the JSON type a config file key must have
+// The JSON type a config file key must have: a string, a number, a boolean (a flag without
+// a value on the command line) or a list (an array of strings; comma-separated as a flag).
+enum class Kind { text, number, boolean, list };
 
 struct Option {
   std::string_view flag;     // "queue-size"; the config key is "queue_size"
@@ -209,6 +214,55 @@ const std::vector<Option>& options() {
           "max-estimated-seconds", "SECONDS", "Job limit: estimated run time; 0 = no limit",
           [](ServerConfig& c) -> double& { return c.limits.max_estimated_seconds; }, 0.0, 1e300,
           false),
+      // Security (auth.h, cors.h).
+      {"tokens", "FILE",
+       "API tokens file (JSON: name, scopes, sha256 of each token; see rotordem token-hash). "
+       "Requests then need Authorization: Bearer <token>. Required on a non-loopback address "
+       "unless --insecure-no-auth",
+       Kind::text,
+       [](ServerConfig& c, const std::string& text) {
+         if (text.empty()) return std::string("must not be empty");
+         c.tokens_file = text;
+         return std::string();
+       },
+       [](ServerConfig& c) { return c.tokens_file.empty() ? std::string("none") : c.tokens_file.string(); }},
+      {"insecure-no-auth", "",
+       "Serve without API tokens on a non-loopback address (only behind a proxy that "
+       "authenticates every request)",
+       Kind::boolean,
+       [](ServerConfig& c, const std::string& text) {
+         if (text != "true" && text != "false") {
+           return "must be true or false, got \"" + text + "\"";
+         }
+         c.insecure_no_auth = text == "true";
+         return std::string();
+       },
+       [](ServerConfig& c) { return std::string(c.insecure_no_auth ? "true" : "false"); }},
+      {"cors-origins", "ORIGIN,...",
+       "Browser origins (scheme://host[:port]) allowed to call the API cross-origin (CORS); "
+       "comma-separated, a JSON array in the config file",
+       Kind::list,
+       [](ServerConfig& c, const std::string& text) {
+         std::vector<std::string> origins;
+         std::string_view rest = text;
+         while (!rest.empty()) {
+           const auto comma = rest.find(',');
+           std::string origin(rest.substr(0, comma));
+           while (!origin.empty() && origin.front() == ' ') origin.erase(origin.begin());
+           while (!origin.empty() && origin.back() == ' ') origin.pop_back();
+           if (const std::string error = validate_origin(origin); !error.empty()) return error;
+           origins.push_back(std::move(origin));
+           if (comma == std::string_view::npos) break;
+           rest.remove_prefix(comma + 1);
+         }
+         c.cors_origins = std::move(origins);
+         return std::string();
+       },
+       [](ServerConfig& c) {
+         std::string out;
+         for (const std::string& o : c.cors_origins) out += (out.empty() ? "" : ",") + o;
+         return out.empty() ? std::string("none") : out;
+       }},
   };
   return table;
 }
@@ -253,14 +307,44 @@ void apply_config_file(const std::string& file, ServerConfig& config,
       continue;
     }
     std::string text_value;
-    if (option->kind == Kind::text && value.is_string()) {
-      text_value = value.get<std::string>();
-    } else if (option->kind == Kind::number && value.is_number()) {
-      text_value = value.dump();
-    } else {
-      errors.push_back(pointer + ": must be a " +
-                       (option->kind == Kind::text ? "string" : "number") + ", got " +
-                       value.dump());
+    bool typed = true;
+    switch (option->kind) {
+      case Kind::text:
+        typed = value.is_string();
+        if (typed) text_value = value.get<std::string>();
+        break;
+      case Kind::number:
+        typed = value.is_number();
+        if (typed) text_value = value.dump();
+        break;
+      case Kind::boolean:
+        typed = value.is_boolean();
+        if (typed) text_value = value.get<bool>() ? "true" : "false";
+        break;
+      case Kind::list:
+        typed = value.is_array() &&
+                std::all_of(value.begin(), value.end(), [](const json& v) { return v.is_string(); });
+        for (std::size_t i = 0; typed && i < value.size(); ++i) {
+          text_value += (i == 0 ? "" : ",") + value[i].get<std::string>();
+        }
+        break;
+    }
+    if (!typed) {
+      const char* expected = "string";
+      switch (option->kind) {
+        case Kind::text:
+          break;
+        case Kind::number:
+          expected = "number";
+          break;
+        case Kind::boolean:
+          expected = "boolean";
+          break;
+        case Kind::list:
+          expected = "array of strings";
+          break;
+      }
+      errors.push_back(pointer + ": must be a " + std::string(expected) + ", got " + value.dump());
       continue;
     }
     const std::string error = option->set(config, text_value);
@@ -297,12 +381,14 @@ ConfigOutcome parse_serve_arguments(int argc, char** argv) {
     const auto equals = arg.find('=');
     const std::string name = arg.substr(2, equals == std::string::npos ? arg.npos : equals - 2);
     std::optional<std::string> value;
+    const Option* option = find_option(name);
     if (equals != std::string::npos) {
       value = arg.substr(equals + 1);
+    } else if (option != nullptr && option->kind == Kind::boolean) {
+      value = "true";  // a flag: --insecure-no-auth
     } else if (i + 1 < argc) {
       value = argv[++i];
     }
-    const Option* option = find_option(name);
     if (option == nullptr && name != "config") {
       outcome.errors.push_back("unknown option --" + name + " (see rotordem serve --help)");
       continue;
@@ -322,6 +408,9 @@ ConfigOutcome parse_serve_arguments(int argc, char** argv) {
   for (const FlagValue& f : flags) {
     const std::string error = f.option->set(config, f.value);
     if (!error.empty()) outcome.errors.push_back(f.flag + ": " + error);
+  }
+  if (outcome.errors.empty()) {
+    for (std::string& e : apply_security_options(config)) outcome.errors.push_back(std::move(e));
   }
   if (outcome.errors.empty()) outcome.config = std::move(config);
   return outcome;

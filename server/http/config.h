@@ -8,11 +8,14 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace rotordem::server {
+
+class TokenSet;  // auth.h
 
 struct JobLimitsConfig {
   int max_speeds = 5000;               // speeds of one job (also load_job's JobLimits)
@@ -42,6 +45,11 @@ struct ServerConfig {
   int max_points_per_response = 100000;  // series slices: samples per response (hard cap)
   int max_attempts = 3;                  // runs of a job interrupted by a crash before it fails
   JobLimitsConfig limits;
+  // Security (auth.h, cors.h).
+  std::filesystem::path tokens_file;       // API tokens; "" = authentication off
+  bool insecure_no_auth = false;           // allows authentication off on a non-loopback address
+  std::vector<std::string> cors_origins;   // browser origins allowed to call the API
+  std::shared_ptr<const TokenSet> tokens;  // tokens_file as loaded by parse_serve_arguments
 
   int effective_workers() const;  // workers, or the number of cores when 0
 };

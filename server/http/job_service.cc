@@ -156,7 +156,8 @@ std::string JobService::new_id() {
 
 fs::path JobService::job_dir(const std::string& id) const { return job_directory(jobs_dir_, id); }
 
-SubmitResult JobService::submit(std::string_view body, const std::string& idempotency_key) {
+SubmitResult JobService::submit(std::string_view body, const std::string& idempotency_key,
+                                const std::string& owner) {
   SubmitResult out;
   if (!idempotency_key.empty() && !valid_idempotency_key(idempotency_key)) {
     Problem p =
@@ -205,6 +206,14 @@ SubmitResult JobService::submit(std::string_view body, const std::string& idempo
   const std::lock_guard lock(submit_mutex_);
   if (!idempotency_key.empty()) {
     if (std::optional<JobRecord> existing = store_.find_by_idempotency_key(idempotency_key)) {
+      if (existing->owner != owner) {
+        // Keys are unique over the store: another owner's key is refused without naming its
+        // job (auth.h: jobs of other owners are invisible).
+        out.problem = make_problem("idempotency-key-reused",
+                                   "Idempotency-Key \"" + idempotency_key +
+                                       "\" is already in use; use a new key for a new job");
+        return out;
+      }
       if (parse_stored(existing->document, nullptr) == doc) {
         out.job = std::move(existing);
         return out;
@@ -238,6 +247,7 @@ SubmitResult JobService::submit(std::string_view body, const std::string& idempo
   record.state = JobState::queued;
   record.document = std::string(body);
   record.idempotency_key = idempotency_key;
+  record.owner = owner;
   record.submitted_ms = now_ms();
   record.cost_json = json_text(cost_json(cost));
   record.warnings_json = json_text(issues_json(loaded.warnings));
@@ -332,6 +342,7 @@ json JobService::resource(const JobRecord& job) const {
       {"error", std::move(error)},
       {"warnings", parse_stored(job.warnings_json, json::array())},
       {"idempotency_key", job.idempotency_key.empty() ? json(nullptr) : json(job.idempotency_key)},
+      {"owner", job.owner.empty() ? json(nullptr) : json(job.owner)},
       {"links", std::move(links)}};
 }
 

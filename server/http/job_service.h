@@ -51,11 +51,14 @@ class JobService {
   JobService(JobStore& store, JobQueue& queue, WorkerPool& pool, const ServerConfig& config,
              std::filesystem::path jobs_dir);
 
-  SubmitResult submit(std::string_view body, const std::string& idempotency_key);
+  // `owner`: the submitting token's name ("" with authentication off); an Idempotency-Key is
+  // looked up among the owner's jobs only.
+  SubmitResult submit(std::string_view body, const std::string& idempotency_key,
+                      const std::string& owner = {});
   std::optional<JobRecord> get(const std::string& id) { return store_.get(id); }
   JobPage list(const std::vector<JobState>& states, int limit, std::optional<std::int64_t> cursor,
-               std::int64_t offset) {
-    return store_.list(states, limit, cursor, offset);
+               std::int64_t offset, const std::optional<std::string>& owner = std::nullopt) {
+    return store_.list(states, limit, cursor, offset, owner);
   }
   CancelResult cancel(const std::string& id);
   RemoveOutcome remove(const std::string& id);  // the record, then the job's files

@@ -2,8 +2,10 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
+#include <iterator>
 #include <stdexcept>
 #include <utility>
 
@@ -11,7 +13,9 @@ namespace rotordem::server {
 
 namespace {
 
-constexpr int kSchemaVersion = 1;
+// 1: the first schema; 2: jobs.owner (the submitting token's name, auth.h), '' for the jobs of
+// a version 1 store (visible to admin tokens only once tokens are on).
+constexpr int kSchemaVersion = 2;
 constexpr int kBusyTimeoutMs = 5000;
 
 constexpr std::array<std::pair<JobState, std::string_view>, 6> kStateNames{{
@@ -46,15 +50,24 @@ CREATE TABLE IF NOT EXISTS jobs (
   error_reason TEXT NOT NULL DEFAULT '',
   error_details TEXT NOT NULL DEFAULT '[]',
   steps INTEGER NOT NULL DEFAULT 0,
-  result_bytes INTEGER NOT NULL DEFAULT 0
+  result_bytes INTEGER NOT NULL DEFAULT 0,
+  owner TEXT NOT NULL DEFAULT ''
 );
 CREATE INDEX IF NOT EXISTS jobs_by_state ON jobs(state, seq);
+CREATE INDEX IF NOT EXISTS jobs_by_owner ON jobs(owner, seq);
 )sql";
+
+// Migrations from version N to N + 1, in one transaction each (kMigrations[N - 1]).
+constexpr const char* kMigrations[] = {
+    // 1 -> 2: job ownership.
+    "ALTER TABLE jobs ADD COLUMN owner TEXT NOT NULL DEFAULT '';",
+};
+static_assert(static_cast<int>(std::size(kMigrations)) == kSchemaVersion - 1);
 
 constexpr const char* kColumns =
     "id, seq, name, state, document, idempotency_key, submitted_ms, started_ms, finished_ms, "
     "updated_ms, cost, warnings, speeds_done, speeds_total, current_speed_rpm, last_speed_rpm, "
-    "eta_s, attempts, error_reason, error_details, steps, result_bytes";
+    "eta_s, attempts, error_reason, error_details, steps, result_bytes, owner";
 
 }  // namespace
 
@@ -173,6 +186,7 @@ class JobStore::Statement {
     r.error_details_json = text(19);
     r.steps = integer(20);
     r.result_bytes = integer(21);
+    r.owner = text(22);
     return r;
   }
 
@@ -212,6 +226,25 @@ JobStore::JobStore(const std::filesystem::path& file) {
                                std::to_string(version) + ", newer than this rotordem's " +
                                std::to_string(kSchemaVersion));
     }
+    // A new store gets the current schema; an older one is migrated step by step (the
+    // CREATE ... IF NOT EXISTS of its indexes runs after the columns exist).
+    const bool fresh = [&] {
+      Statement s(db_, "SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND name = 'jobs'");
+      return s.step() && s.integer(0) == 0;
+    }();
+    if (!fresh) {
+      for (int v = std::max(version, 1); v < kSchemaVersion; ++v) {
+        exec("BEGIN IMMEDIATE");
+        try {
+          exec(kMigrations[v - 1]);
+          exec(("PRAGMA user_version=" + std::to_string(v + 1)).c_str());
+          exec("COMMIT");
+        } catch (...) {
+          sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+          throw;
+        }
+      }
+    }
     exec(kSchema);
     exec(("PRAGMA user_version=" + std::to_string(kSchemaVersion)).c_str());
   } catch (...) {
@@ -236,7 +269,7 @@ std::int64_t JobStore::insert(const JobRecord& job) {
   const std::lock_guard lock(mutex_);
   Statement s(db_,
               "INSERT INTO jobs (id, name, state, document, idempotency_key, submitted_ms, "
-              "updated_ms, cost, warnings, speeds_total) VALUES (?,?,?,?,?,?,?,?,?,?)");
+              "updated_ms, cost, warnings, speeds_total, owner) VALUES (?,?,?,?,?,?,?,?,?,?,?)");
   s.bind(1, job.id).bind(2, job.name).bind(3, to_string(job.state)).bind(4, job.document);
   if (job.idempotency_key.empty()) {
     s.bind_null(5);
@@ -244,7 +277,7 @@ std::int64_t JobStore::insert(const JobRecord& job) {
     s.bind(5, job.idempotency_key);
   }
   s.bind(6, job.submitted_ms).bind(7, job.submitted_ms).bind(8, job.cost_json);
-  s.bind(9, job.warnings_json).bind(10, job.speeds_total);
+  s.bind(9, job.warnings_json).bind(10, job.speeds_total).bind(11, job.owner);
   s.run();
   return sqlite3_last_insert_rowid(db_);
 }
@@ -266,7 +299,8 @@ std::optional<JobRecord> JobStore::find_by_idempotency_key(const std::string& ke
 }
 
 JobPage JobStore::list(const std::vector<JobState>& states, int limit,
-                       std::optional<std::int64_t> below_seq, std::int64_t offset) {
+                       std::optional<std::int64_t> below_seq, std::int64_t offset,
+                       const std::optional<std::string>& owner) {
   std::string sql = std::string("SELECT ") + kColumns + " FROM jobs WHERE 1";
   if (!states.empty()) {
     sql += " AND state IN (";
@@ -274,12 +308,14 @@ JobPage JobStore::list(const std::vector<JobState>& states, int limit,
     sql += ")";
   }
   if (below_seq) sql += " AND seq < ?";
+  if (owner) sql += " AND owner = ?";
   sql += " ORDER BY seq DESC LIMIT ? OFFSET ?";
   const std::lock_guard lock(mutex_);
   Statement s(db_, sql);
   int i = 1;
   for (JobState state : states) s.bind(i++, to_string(state));
   if (below_seq) s.bind(i++, *below_seq);
+  if (owner) s.bind(i++, *owner);
   s.bind(i++, limit + 1);  // one more tells whether there is a next page
   s.bind(i, offset);
   JobPage page;

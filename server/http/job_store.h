@@ -61,6 +61,7 @@ struct JobRecord {
   std::string error_details_json = "[]";    // [{pointer, message}] when the input was invalid
   std::int64_t steps = 0;                   // integration steps simulated (finished jobs)
   std::int64_t result_bytes = 0;            // size of result.h5
+  std::string owner;                        // the submitting token's name; "" = none (auth.h)
 };
 
 struct JobPage {
@@ -106,9 +107,11 @@ class JobStore {
   std::int64_t insert(const JobRecord& job);
   std::optional<JobRecord> get(const std::string& id);
   std::optional<JobRecord> find_by_idempotency_key(const std::string& key);
-  // Newest first; `states` empty = all; below_seq (a cursor) or offset.
+  // Newest first; `states` empty = all; below_seq (a cursor) or offset; `owner`: only that
+  // owner's jobs.
   JobPage list(const std::vector<JobState>& states, int limit,
-               std::optional<std::int64_t> below_seq, std::int64_t offset);
+               std::optional<std::int64_t> below_seq, std::int64_t offset,
+               const std::optional<std::string>& owner = std::nullopt);
   std::map<JobState, std::int64_t> count_by_state();
   bool ping();
 

@@ -45,6 +45,19 @@ const std::vector<ProblemType>& problem_types() {
       {"not-ready", 503, "Not ready",
        "GET /readyz: the job store is closed, the workers are not running or the queue is full; "
        "`checks` says which."},
+      {"unauthorized", 401, "API token missing or invalid",
+       "The server has API tokens and this request sent none, or one it does not know. Send "
+       "`Authorization: Bearer <token>`; `WWW-Authenticate` names the scheme."},
+      {"forbidden", 403, "Scope missing",
+       "The token is valid but lacks the scope the request needs (`scope`: read, submit or "
+       "admin)."},
+      {"origin-not-allowed", 403, "Origin not allowed",
+       "A browser request from an origin that is not in the server's cors_origins: preflights "
+       "are refused and it may not change state (`origin` is the one sent)."},
+      {"host-not-allowed", 403, "Host not allowed",
+       "The server runs without API tokens on a loopback address and answers only requests for "
+       "localhost, an IP address or an allowed origin's host (a defence against DNS "
+       "rebinding)."},
       {"internal-error", 500, "Internal server error",
        "A bug or an I/O failure on the server; `detail` has the reason."},
   };

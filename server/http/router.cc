@@ -7,6 +7,8 @@
 #include <set>
 
 #include "api/version.h"
+#include "server/http/auth.h"
+#include "server/http/cors.h"
 #include "server/http/log.h"
 #include "server/http/result_files.h"
 
@@ -146,6 +148,7 @@ struct Router::Context {
   std::vector<std::pair<std::string, std::string>> query;
   std::map<std::string, std::string> params;  // "{id}" -> value
   std::string route;
+  Principal principal;  // who sends it (auth.h), set before the handler runs
 
   const std::string& param(const std::string& name) const { return params.at(name); }
   bool head() const { return request.method() == http::verb::head; }
@@ -182,6 +185,12 @@ Router::Router(JobService& jobs, Metrics& metrics, const ServerConfig& config)
 }
 
 Reply Router::handle(const Request& request) const {
+  Reply reply = handle_uncors(request);
+  std::visit([&](auto& m) { add_cors_headers(m.base(), request, config_); }, reply.message);
+  return reply;
+}
+
+Reply Router::handle_uncors(const Request& request) const {
   try {
     Reply reply = dispatch(request);
     if (request.method() == http::verb::head) {
@@ -210,7 +219,7 @@ Reply Router::handle(const Request& request) const {
 Reply Router::dispatch(const Request& request) const {
   const std::string_view target = request.target();
   const auto question = target.find('?');
-  Context c{request, std::string(target.substr(0, question)), {}, {}, "unmatched"};
+  Context c{request, std::string(target.substr(0, question)), {}, {}, "unmatched", {}};
 
   const auto bad_target = [&](const std::string& detail) {
     Reply reply;
@@ -266,13 +275,20 @@ Reply Router::dispatch(const Request& request) const {
     c.route = r.pattern;
     const http::verb method =
         request.method() == http::verb::head ? http::verb::get : request.method();
-    for (const auto& [verb, handler] : r.methods) {
-      if (verb == method) return handler(*this, c);
-    }
     std::string allow;
     for (const auto& [verb, handler] : r.methods) {
       allow += (allow.empty() ? "" : ", ") + verb_name(verb);
       if (verb == http::verb::get) allow += ", HEAD";
+    }
+    if (method == http::verb::options) return options(c, allow);
+    for (const auto& [verb, handler] : r.methods) {
+      if (verb != method) continue;
+      // Browser rules (cors.h), then the token and its scope (auth.h), then the handler.
+      if (auto refused = check_browser_rules(request, config_)) return problem_reply(c, *refused);
+      auto who = authenticate(request, config_.tokens.get(), required_scope(r.pattern, method));
+      if (auto* problem = std::get_if<Problem>(&who)) return problem_reply(c, *problem);
+      c.principal = std::move(std::get<Principal>(who));
+      return handler(*this, c);
     }
     Problem p = make_problem("method-not-allowed", std::string(request.method_string()) +
                                                        " is not allowed on " + r.pattern +
@@ -281,6 +297,18 @@ Reply Router::dispatch(const Request& request) const {
     return problem_reply(c, p);
   }
   return problem_reply(c, make_problem("not-found", "no route " + c.path));
+}
+
+Reply Router::options(const Context& c, const std::string& allow) const {
+  auto answer = options_response(c.request, config_, allow);
+  if (auto* problem = std::get_if<Problem>(&answer)) return problem_reply(c, *problem);
+  Reply reply;
+  reply.route = c.route;
+  auto& res = std::get<StringResponse>(answer);
+  res.set(http::field::server, "rotordem/" + std::string(api::rotordem_version()));
+  res.keep_alive(c.request.keep_alive() && !jobs_.draining());
+  reply.message = std::move(res);
+  return reply;
 }
 
 StringResponse Router::respond(const Context& c, http::status status, std::string body,
@@ -416,6 +444,8 @@ Reply Router::file_reply(const Context& c, const fs::path& file, std::string_vie
 std::variant<JobRecord, Reply> Router::find_job(const Context& c, bool succeeded) const {
   const std::string& id = c.param("id");
   std::optional<JobRecord> job = is_job_id(id) ? jobs_.get(id) : std::nullopt;
+  // Another owner's job is answered exactly as a job that does not exist (auth.h).
+  if (job && !c.principal.may_see(job->owner)) job.reset();
   if (!job) return problem_reply(c, make_problem("not-found", "no job " + id));
   if (succeeded && job->state != JobState::succeeded) {
     const std::string state(to_string(job->state));
@@ -496,7 +526,8 @@ Reply Router::submit(const Context& c) const {
   }
   const auto key = c.request.find("Idempotency-Key");
   SubmitResult r = jobs_.submit(c.request.body(),
-                                key == c.request.end() ? std::string() : std::string(key->value()));
+                                key == c.request.end() ? std::string() : std::string(key->value()),
+                                c.principal.owner());
   if (r.problem) return problem_reply(c, *r.problem);
   Reply reply =
       json_reply(c, r.created ? http::status::accepted : http::status::ok, jobs_.resource(*r.job));
@@ -556,7 +587,10 @@ Reply Router::list(const Context& c) const {
     }
   }
   if (!errors.empty()) return problem_reply(c, bad_parameters(errors));
-  const JobPage page = jobs_.list(states, limit, cursor, offset);
+  // Non-admin tokens list their own jobs only.
+  const std::optional<std::string> owner =
+      c.principal.admin() ? std::nullopt : std::optional<std::string>(c.principal.owner());
+  const JobPage page = jobs_.list(states, limit, cursor, offset, owner);
   json items = json::array();
   for (const JobRecord& job : page.jobs) items.push_back(jobs_.resource(job));
   json body = {{"jobs", std::move(items)}, {"limit", limit}};
@@ -581,6 +615,9 @@ Reply Router::get_job(const Context& c) const {
 
 Reply Router::delete_job(const Context& c) const {
   const std::string& id = c.param("id");
+  if (auto found = find_job(c, false); std::holds_alternative<Reply>(found)) {
+    return std::move(std::get<Reply>(found));
+  }
   const RemoveOutcome outcome = is_job_id(id) ? jobs_.remove(id) : RemoveOutcome::not_found;
   if (outcome == RemoveOutcome::not_found) {
     return problem_reply(c, make_problem("not-found", "no job " + id));
@@ -604,6 +641,9 @@ Reply Router::delete_job(const Context& c) const {
 
 Reply Router::cancel(const Context& c) const {
   const std::string& id = c.param("id");
+  if (auto found = find_job(c, false); std::holds_alternative<Reply>(found)) {
+    return std::move(std::get<Reply>(found));
+  }
   const CancelResult r = is_job_id(id) ? jobs_.cancel(id) : CancelResult{};
   if (r.outcome == CancelOutcome::not_found || !r.job) {
     return problem_reply(c, make_problem("not-found", "no job " + id));

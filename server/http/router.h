@@ -8,6 +8,8 @@
 //   POST /v1/jobs/{id}/cancel
 //   GET  /v1/jobs/{id}/result          GET /v1/jobs/{id}/result.h5
 //   GET  /v1/jobs/{id}/speeds/{k}/{orbit|poincare|contact-forces}
+// OPTIONS on every route (CORS preflight, cors.h). Before a handler runs: the browser rules
+// (cors.h), then the bearer token and its scope (auth.h); a job of another token is 404.
 // JSON GET responses carry a strong ETag (a hash of the bytes) and answer If-None-Match with
 // 304, so a polling dashboard transfers nothing while a job does not change.
 #pragma once
@@ -47,7 +49,9 @@ class Router {
     std::vector<std::pair<http::verb, Handler>> methods;
   };
 
+  Reply handle_uncors(const Request& request) const;
   Reply dispatch(const Request& request) const;
+  Reply options(const Context& c, const std::string& allow) const;  // cors.h
 
   Reply livez(const Context& c) const;
   Reply readyz(const Context& c) const;

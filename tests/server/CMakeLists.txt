@@ -27,6 +27,7 @@ set(_rotordem_server_tests
   concurrency 240 1
   restart 240 1
   drain 240 1
+  auth 180 0
 )
 while(_rotordem_server_tests)
   list(POP_FRONT _rotordem_server_tests name timeout serial)
@@ -41,3 +42,11 @@ add_test(NAME server_readme_examples
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples_test.sh $<TARGET_FILE:rotordem>
           ${PROJECT_SOURCE_DIR} ${ROTORDEM_SERVER_TEST_PYTHON})
 set_tests_properties(server_readme_examples PROPERTIES TIMEOUT 240 LABELS server)
+
+# Headless Chromium against a live server, the page on another loopback origin (CORS, tokens).
+# Exits 77 (skipped, the reason printed) when chromium is missing or cannot start.
+add_test(NAME server_browser_cors
+  COMMAND ${ROTORDEM_SERVER_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_browser_cors.py)
+set_tests_properties(server_browser_cors PROPERTIES
+  ENVIRONMENT "ROTORDEM_BIN=$<TARGET_FILE:rotordem>;PYTHONDONTWRITEBYTECODE=1"
+  TIMEOUT 240 SKIP_RETURN_CODE 77 LABELS "server;browser")

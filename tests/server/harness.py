@@ -170,6 +170,9 @@ class Server:
         return self.request("GET", path, **kw)
 
     def submit(self, job, headers=None):
+        # A job body is application/json (the server answers 415 to a body of any other type).
+        headers = dict(headers or {})
+        headers.setdefault("Content-Type", "application/json")
         return self.request("POST", "/v1/jobs", body=job, headers=headers)
 
     def job(self, job_id):
