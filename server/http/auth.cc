@@ -253,13 +253,12 @@ std::variant<Principal, Problem> authenticate(const Request& request, const Toke
   if (entry == nullptr) return unauthorized("the API token is not valid", true);
   Principal principal{entry->name, entry->scopes};
   if (needed && !principal.has(*needed)) {
-    Problem p = make_problem("forbidden", "the token \"" + entry->name + "\" lacks the scope \"" +
-                                              std::string(to_string(*needed)) +
-                                              "\" this request needs");
-    p.headers.emplace_back("WWW-Authenticate",
-                           "Bearer realm=\"" + std::string(kRealm) +
-                               "\", error=\"insufficient_scope\", scope=\"" +
-                               std::string(to_string(*needed)) + "\"");
+    Problem p =
+        make_problem("forbidden", "the token \"" + entry->name + "\" lacks the scope \"" +
+                                      std::string(to_string(*needed)) + "\" this request needs");
+    p.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"" + std::string(kRealm) +
+                                                   "\", error=\"insufficient_scope\", scope=\"" +
+                                                   std::string(to_string(*needed)) + "\"");
     p.extensions["scope"] = std::string(to_string(*needed));
     return p;
   }
@@ -276,8 +275,7 @@ std::vector<std::string> apply_security_options(ServerConfig& config) {
   std::vector<std::string> errors;
   if (!config.tokens_file.empty()) {
     if (config.insecure_no_auth) {
-      errors.push_back(
-          "--tokens and --insecure-no-auth contradict each other: give one of them");
+      errors.push_back("--tokens and --insecure-no-auth contradict each other: give one of them");
     }
     if (auto tokens = TokenSet::load(config.tokens_file, errors)) {
       config.tokens = std::make_shared<const TokenSet>(std::move(*tokens));

@@ -225,7 +225,9 @@ const std::vector<Option>& options() {
          c.tokens_file = text;
          return std::string();
        },
-       [](ServerConfig& c) { return c.tokens_file.empty() ? std::string("none") : c.tokens_file.string(); }},
+       [](ServerConfig& c) {
+         return c.tokens_file.empty() ? std::string("none") : c.tokens_file.string();
+       }},
       {"insecure-no-auth", "",
        "Serve without API tokens on a non-loopback address (only behind a proxy that "
        "authenticates every request)",
@@ -322,8 +324,8 @@ void apply_config_file(const std::string& file, ServerConfig& config,
         if (typed) text_value = value.get<bool>() ? "true" : "false";
         break;
       case Kind::list:
-        typed = value.is_array() &&
-                std::all_of(value.begin(), value.end(), [](const json& v) { return v.is_string(); });
+        typed = value.is_array() && std::all_of(value.begin(), value.end(),
+                                                [](const json& v) { return v.is_string(); });
         for (std::size_t i = 0; typed && i < value.size(); ++i) {
           text_value += (i == 0 ? "" : ",") + value[i].get<std::string>();
         }

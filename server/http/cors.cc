@@ -24,16 +24,15 @@ std::string lower(std::string_view s) {
 }
 
 bool safe_method(http::verb method) {
-  return method == http::verb::get || method == http::verb::head ||
-         method == http::verb::options;
+  return method == http::verb::get || method == http::verb::head || method == http::verb::options;
 }
 
 // "host" of "host:port", "[v6]:port", "host".
 std::string host_name(std::string_view authority) {
   if (authority.starts_with("[")) {
     const auto close = authority.find(']');
-    return std::string(authority.substr(1, close == std::string_view::npos ? authority.npos
-                                                                            : close - 1));
+    return std::string(
+        authority.substr(1, close == std::string_view::npos ? authority.npos : close - 1));
   }
   return std::string(authority.substr(0, authority.rfind(':')));
 }
@@ -73,7 +72,8 @@ std::string validate_origin(const std::string& origin) {
   if (authority.empty() || authority.find_first_of("/?#@ ") != std::string_view::npos) {
     return expected;
   }
-  if (origin != lower(origin)) return "must be lower case (as browsers send it), got \"" + origin + "\"";
+  if (origin != lower(origin))
+    return "must be lower case (as browsers send it), got \"" + origin + "\"";
   if ((http && authority.ends_with(":80")) || (https && authority.ends_with(":443"))) {
     return "must not name the scheme's default port (browsers omit it), got \"" + origin + "\"";
   }
@@ -120,12 +120,13 @@ std::optional<Problem> check_browser_rules(const Request& request, const ServerC
   const bool has_body = !request.body().empty();
   const auto content_type = request.find(http::field::content_type);
   if (has_body && (content_type == request.end() || !is_json_media_type(content_type->value()))) {
-    const std::string sent =
-        content_type == request.end() ? "no Content-Type" : "Content-Type " +
-                                                                std::string(content_type->value());
+    const std::string sent = content_type == request.end()
+                                 ? "no Content-Type"
+                                 : "Content-Type " + std::string(content_type->value());
     return make_problem("unsupported-media-type",
-                        sent + ": send the body as application/json (curl: -H 'Content-Type: "
-                               "application/json')");
+                        sent +
+                            ": send the body as application/json (curl: -H 'Content-Type: "
+                            "application/json')");
   }
   return std::nullopt;
 }

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
-#include <iterator>
 #include <stdexcept>
 #include <utility>
 
@@ -54,15 +53,7 @@ CREATE TABLE IF NOT EXISTS jobs (
   owner TEXT NOT NULL DEFAULT ''
 );
 CREATE INDEX IF NOT EXISTS jobs_by_state ON jobs(state, seq);
-CREATE INDEX IF NOT EXISTS jobs_by_owner ON jobs(owner, seq);
 )sql";
-
-// Migrations from version N to N + 1, in one transaction each (kMigrations[N - 1]).
-constexpr const char* kMigrations[] = {
-    // 1 -> 2: job ownership.
-    "ALTER TABLE jobs ADD COLUMN owner TEXT NOT NULL DEFAULT '';",
-};
-static_assert(static_cast<int>(std::size(kMigrations)) == kSchemaVersion - 1);
 
 constexpr const char* kColumns =
     "id, seq, name, state, document, idempotency_key, submitted_ms, started_ms, finished_ms, "
@@ -226,26 +217,18 @@ JobStore::JobStore(const std::filesystem::path& file) {
                                std::to_string(version) + ", newer than this rotordem's " +
                                std::to_string(kSchemaVersion));
     }
-    // A new store gets the current schema; an older one is migrated step by step (the
-    // CREATE ... IF NOT EXISTS of its indexes runs after the columns exist).
-    const bool fresh = [&] {
-      Statement s(db_, "SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND name = 'jobs'");
-      return s.step() && s.integer(0) == 0;
-    }();
-    if (!fresh) {
-      for (int v = std::max(version, 1); v < kSchemaVersion; ++v) {
-        exec("BEGIN IMMEDIATE");
-        try {
-          exec(kMigrations[v - 1]);
-          exec(("PRAGMA user_version=" + std::to_string(v + 1)).c_str());
-          exec("COMMIT");
-        } catch (...) {
-          sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
-          throw;
-        }
-      }
-    }
     exec(kSchema);
+    // Columns added since version 1, each added when missing (a store of any older version,
+    // or of a branch that added another column first, comes up to date; ALTER ... ADD COLUMN
+    // with a constant default rewrites nothing).
+    const auto add_column = [&](const char* name, const char* definition) {
+      Statement s(db_, "SELECT 1 FROM pragma_table_info('jobs') WHERE name = ?");
+      s.bind(1, std::string_view(name));
+      if (!s.step())
+        exec(("ALTER TABLE jobs ADD COLUMN " + std::string(name) + " " + definition).c_str());
+    };
+    add_column("owner", "TEXT NOT NULL DEFAULT ''");  // 2: job ownership (auth.h)
+    exec("CREATE INDEX IF NOT EXISTS jobs_by_owner ON jobs(owner, seq)");
     exec(("PRAGMA user_version=" + std::to_string(kSchemaVersion)).c_str());
   } catch (...) {
     sqlite3_close(db_);

@@ -58,9 +58,8 @@ ServerConfig make_config(bool auth) {
   c.limits.max_speeds = 64;
   if (auth) {
     std::string file = "{\"tokens\": [";
-    const char* entries[][2] = {{"reader", "\"read\""},
-                                {"submitter", "\"read\", \"submit\""},
-                                {"boss", "\"admin\""}};
+    const char* entries[][2] = {
+        {"reader", "\"read\""}, {"submitter", "\"read\", \"submit\""}, {"boss", "\"admin\""}};
     for (int i = 0; i < 3; ++i) {
       file += std::string(i == 0 ? "" : ",") + "{\"name\": \"" + entries[i][0] +
               "\", \"scopes\": [" + entries[i][1] + "], \"sha256\": \"" +

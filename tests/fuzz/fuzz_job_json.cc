@@ -12,7 +12,7 @@
 
 #include "api/job_json.h"
 #include "api/scene_json.h"
-#include "core/sweep.h"
+#include "core/study/sweep.h"
 
 namespace {
 
