@@ -97,7 +97,7 @@ def wrk(url, seconds, headers=(), script=None, env=None, connections=16, threads
 
 def busy_server(tmp, name, workers, extra=(), auth=None):
     s = harness.Server(os.path.join(tmp, name), "--workers", str(workers), "--queue-size", "64",
-                       "--handler-threads", "2", *extra)
+                       "--handler-threads", "2", *extra, binary=harness.BINARY)
     s.start()
     headers = {"Authorization": "Bearer " + auth} if auth else {}
     ids = []
