@@ -224,7 +224,10 @@ bool Principal::has(Scope scope) const {
 std::optional<Scope> required_scope(std::string_view route, http::verb method) {
   const bool safe = method == http::verb::get || method == http::verb::head;
   if (route == "/metrics") return Scope::admin;
-  if (route == "/v1/openapi.json" || route.starts_with("/v1/problems/")) return std::nullopt;
+  if (route == "/v1/openapi.json" || route.starts_with("/v1/problems/") ||
+      route.starts_with("/v1/examples")) {
+    return std::nullopt;  // documentation and the bundled example documents
+  }
   if (route.starts_with("/v1/")) return safe ? Scope::read : Scope::submit;
   // Outside /v1 (probes, the dashboard's static files): public to read; anything else that
   // changes state needs a token.

@@ -9,8 +9,8 @@
 //
 // Scopes: read (GET/HEAD on /v1/jobs...), submit (POST /v1/jobs, cancel and delete), admin
 // (every job, not only the token's own, and GET /metrics; implies read and submit). Public:
-// /livez, /readyz, /v1/openapi.json, /v1/problems/{slug} and everything outside /v1 except
-// /metrics (the dashboard's page and assets).
+// /livez, /readyz, /v1/openapi.json, /v1/problems/{slug}, /v1/examples[/{name}] and every GET
+// outside /v1 except /metrics (the dashboard's page and assets).
 //
 // A job belongs to the token that submitted it (its name is stored as the job's owner). A job
 // of another owner is answered 404 exactly as a job that does not exist, so that ids cannot
