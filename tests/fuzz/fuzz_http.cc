@@ -117,7 +117,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Router router(service, metrics, config);
 
   beast::flat_buffer buffer;
-  {
+  if (size > 1) {  // memcpy of nothing from an empty buffer's null pointer is undefined
     auto space = buffer.prepare(size - 1);
     std::memcpy(space.data(), data + 1, size - 1);
     buffer.commit(size - 1);
