@@ -15,6 +15,9 @@ packages=(
   libgtest-dev googletest
   python3 python3-numpy python3-h5py python3-matplotlib python3-jsonschema  # tests, plots
   curl                   # examples and server tests
+  clang libclang-rt-14-dev  # tests/fuzz: libFuzzer with ASan/UBSan (clang's runtime libraries)
+  chromium               # tests/server/test_browser_cors.py: a real browser on another origin
+  wrk                    # tests/bench/http_load.py: the HTTP load benchmark
   python3-pip python3-venv python3-setuptools   # pip install ./clients/python (offline, venv)
   mypy                   # tests: the Python client's type hints (mypy --strict)
   python3-xarray python3-h5netcdf python3-netcdf4  # xarray opens the HDF5 files (tests, users)

@@ -7,6 +7,9 @@
 #include "stiff/cvode_solver.h"
 #ifdef ROTORDEM_WITH_SERVER
 #include "server/http/serve.h"
+namespace rotordem::server {
+int token_hash_main(int argc, char** argv);  // server/http/auth.cc
+}  // namespace rotordem::server
 #endif
 
 namespace rotordem::cli {
@@ -29,6 +32,7 @@ Commands:
                         multipliers and bifurcations (fold, period doubling, Neimark-Sacker)
   serve                 start the HTTP service (job queue, worker pool, JSON and HDF5 results)
   healthcheck           GET /livez of a running server; exit 0 on 200 (container HEALTHCHECK)
+  token-hash            the SHA-256 of an API token for serve's tokens file (--generate: a new one)
 
 Run `rotordem <command> --help` for the options of a command.
 Exit codes: 0 ok, 1 invalid input, 2 usage error, 3 run diverged, 4 output not written.
@@ -51,6 +55,7 @@ int main(int argc, char** argv) {
 #ifdef ROTORDEM_WITH_SERVER
   if (command == "serve") return rotordem::server::serve_main(argc, argv);
   if (command == "healthcheck") return rotordem::server::healthcheck_main(argc, argv);
+  if (command == "token-hash") return rotordem::server::token_hash_main(argc, argv);
 #endif
   std::cerr << "rotordem: unknown command \"" << command << "\"\n\n" << kUsage;
   return rotordem::cli::kExitUsage;

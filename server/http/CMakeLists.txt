@@ -49,8 +49,10 @@ add_custom_command(
 find_package(ZLIB REQUIRED)
 
 add_library(rotordem_server STATIC
+  auth.cc
   config.cc
   cpu_quota.cc
+  cors.cc
   healthcheck.cc
   job_queue.cc
   job_service.cc
@@ -62,6 +64,7 @@ add_library(rotordem_server STATIC
   router.cc
   serve.cc
   session.cc
+  sha256.cc
   worker_pool.cc
   gzip.cc
   router_live.cc

@@ -2,6 +2,7 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <stdexcept>
@@ -11,7 +12,9 @@ namespace rotordem::server {
 
 namespace {
 
-// 2: `drains` (graceful re-queues, which do not count against max_attempts).
+// 1: the first schema; 2: jobs.drains (graceful re-queues, which do not count against
+// max_attempts) and jobs.owner (the submitting token's name, auth.h; '' for the jobs of a
+// version 1 store, visible to admin tokens only once tokens are on).
 constexpr int kSchemaVersion = 2;
 constexpr int kBusyTimeoutMs = 5000;
 
@@ -48,7 +51,8 @@ CREATE TABLE IF NOT EXISTS jobs (
   error_details TEXT NOT NULL DEFAULT '[]',
   steps INTEGER NOT NULL DEFAULT 0,
   result_bytes INTEGER NOT NULL DEFAULT 0,
-  drains INTEGER NOT NULL DEFAULT 0
+  drains INTEGER NOT NULL DEFAULT 0,
+  owner TEXT NOT NULL DEFAULT ''
 );
 CREATE INDEX IF NOT EXISTS jobs_by_state ON jobs(state, seq);
 CREATE TABLE IF NOT EXISTS speed_summaries (
@@ -65,7 +69,7 @@ CREATE TABLE IF NOT EXISTS speed_summaries (
 constexpr const char* kColumns =
     "id, seq, name, state, document, idempotency_key, submitted_ms, started_ms, finished_ms, "
     "updated_ms, cost, warnings, speeds_done, speeds_total, current_speed_rpm, last_speed_rpm, "
-    "eta_s, attempts, error_reason, error_details, steps, result_bytes";
+    "eta_s, attempts, error_reason, error_details, steps, result_bytes, owner";
 
 }  // namespace
 
@@ -184,6 +188,7 @@ class JobStore::Statement {
     r.error_details_json = text(19);
     r.steps = integer(20);
     r.result_bytes = integer(21);
+    r.owner = text(22);
     return r;
   }
 
@@ -224,12 +229,18 @@ JobStore::JobStore(const std::filesystem::path& file) {
                                std::to_string(kSchemaVersion));
     }
     exec(kSchema);
-    bool has_drains = false;
-    {
-      Statement s(db_, "SELECT 1 FROM pragma_table_info('jobs') WHERE name = 'drains'");
-      has_drains = s.step();
-    }
-    if (!has_drains) exec("ALTER TABLE jobs ADD COLUMN drains INTEGER NOT NULL DEFAULT 0");
+    // Columns added since version 1, each added when missing (a store of any older version,
+    // or of a branch that added another column first, comes up to date; ALTER ... ADD COLUMN
+    // with a constant default rewrites nothing).
+    const auto add_column = [&](const char* name, const char* definition) {
+      Statement s(db_, "SELECT 1 FROM pragma_table_info('jobs') WHERE name = ?");
+      s.bind(1, std::string_view(name));
+      if (!s.step())
+        exec(("ALTER TABLE jobs ADD COLUMN " + std::string(name) + " " + definition).c_str());
+    };
+    add_column("drains", "INTEGER NOT NULL DEFAULT 0");  // 2: graceful re-queues
+    add_column("owner", "TEXT NOT NULL DEFAULT ''");  // 2: job ownership (auth.h)
+    exec("CREATE INDEX IF NOT EXISTS jobs_by_owner ON jobs(owner, seq)");
     exec(("PRAGMA user_version=" + std::to_string(kSchemaVersion)).c_str());
   } catch (...) {
     sqlite3_close(db_);
@@ -253,7 +264,7 @@ std::int64_t JobStore::insert(const JobRecord& job) {
   const std::lock_guard lock(mutex_);
   Statement s(db_,
               "INSERT INTO jobs (id, name, state, document, idempotency_key, submitted_ms, "
-              "updated_ms, cost, warnings, speeds_total) VALUES (?,?,?,?,?,?,?,?,?,?)");
+              "updated_ms, cost, warnings, speeds_total, owner) VALUES (?,?,?,?,?,?,?,?,?,?,?)");
   s.bind(1, job.id).bind(2, job.name).bind(3, to_string(job.state)).bind(4, job.document);
   if (job.idempotency_key.empty()) {
     s.bind_null(5);
@@ -261,7 +272,7 @@ std::int64_t JobStore::insert(const JobRecord& job) {
     s.bind(5, job.idempotency_key);
   }
   s.bind(6, job.submitted_ms).bind(7, job.submitted_ms).bind(8, job.cost_json);
-  s.bind(9, job.warnings_json).bind(10, job.speeds_total);
+  s.bind(9, job.warnings_json).bind(10, job.speeds_total).bind(11, job.owner);
   s.run();
   return sqlite3_last_insert_rowid(db_);
 }
@@ -283,7 +294,8 @@ std::optional<JobRecord> JobStore::find_by_idempotency_key(const std::string& ke
 }
 
 JobPage JobStore::list(const std::vector<JobState>& states, int limit,
-                       std::optional<std::int64_t> below_seq, std::int64_t offset) {
+                       std::optional<std::int64_t> below_seq, std::int64_t offset,
+                       const std::optional<std::string>& owner) {
   std::string sql = std::string("SELECT ") + kColumns + " FROM jobs WHERE 1";
   if (!states.empty()) {
     sql += " AND state IN (";
@@ -291,12 +303,14 @@ JobPage JobStore::list(const std::vector<JobState>& states, int limit,
     sql += ")";
   }
   if (below_seq) sql += " AND seq < ?";
+  if (owner) sql += " AND owner = ?";
   sql += " ORDER BY seq DESC LIMIT ? OFFSET ?";
   const std::lock_guard lock(mutex_);
   Statement s(db_, sql);
   int i = 1;
   for (JobState state : states) s.bind(i++, to_string(state));
   if (below_seq) s.bind(i++, *below_seq);
+  if (owner) s.bind(i++, *owner);
   s.bind(i++, limit + 1);  // one more tells whether there is a next page
   s.bind(i, offset);
   JobPage page;

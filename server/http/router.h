@@ -11,6 +11,8 @@
 //   GET  /v1/jobs/{id}/speeds?since=N  (the speeds finished so far, while the job runs)
 //   GET  /v1/jobs/{id}/document        (the job document as submitted)
 //   GET  /v1/examples  /v1/examples/{name}   GET /  /dashboard/{file}  (router_live.cc)
+// OPTIONS on every route (CORS preflight, cors.h). Before a handler runs: the browser rules
+// (cors.h), then the bearer token and its scope (auth.h); a job of another token is 404.
 // JSON GET responses carry a strong ETag (a hash of the bytes) and answer If-None-Match with
 // 304, so a polling dashboard transfers nothing while a job does not change.
 #pragma once
@@ -50,7 +52,9 @@ class Router {
     std::vector<std::pair<http::verb, Handler>> methods;
   };
 
+  Reply handle_uncors(const Request& request) const;
   Reply dispatch(const Request& request) const;
+  Reply options(const Context& c, const std::string& allow) const;  // cors.h
 
   Reply livez(const Context& c) const;
   Reply readyz(const Context& c) const;

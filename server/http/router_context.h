@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "server/http/auth.h"
 #include "server/http/router.h"
 
 namespace rotordem::server {
@@ -18,6 +19,7 @@ struct Router::Context {
   std::vector<std::pair<std::string, std::string>> query;
   std::map<std::string, std::string> params;  // "{id}" -> value
   std::string route;
+  Principal principal;  // who sends it (auth.h), set before the handler runs
 
   const std::string& param(const std::string& name) const { return params.at(name); }
   std::string_view header(http::field field) const {
