@@ -1203,6 +1203,7 @@ void run_implicit(const Model& m, const RunConfig& cfg, const State* start, cons
   }
   const bool contacts = !m.contacts.empty();
   std::int64_t polls = 0;
+  StopCheck stop{hooks};
   double first_step = 0.0;
   while (true) {
     if (revolving) {
@@ -1296,7 +1297,7 @@ void run_implicit(const Model& m, const RunConfig& cfg, const State* start, cons
       }
     }
     if (++polls % kPollSteps == 0 &&
-        cancelled(hooks, r, revolving ? line.progress() : s.t / t_stop)) {
+        cancelled(stop, ws, s, 0, r, revolving ? line.progress() : s.t / t_stop)) {
       break;
     }
   }
