@@ -71,29 +71,31 @@ void write_attributes(H5::H5Object& object, ForEach for_each) {
   set_attribute(object, "attribute_units", units.dump());
 }
 
+// One dataset per column with its units attribute (and the names of a coded column's codes).
 template <class S>
 void write_columns(H5::Group& group, const S& series) {
-  detail::for_each_column(series,
-                          [&](std::string_view name, std::string_view unit, const auto& values) {
-                            write_array(group, name, values, unit);
-                          });
+  core::for_each_column(series, [&](const core::ColumnInfo& column, const auto& values) {
+    H5::DataSet dataset = write_array(group, column.name, values, column.unit);
+    const std::vector<std::string_view> codes = detail::column_codes(column.codes);
+    if (!codes.empty()) write_string_attribute(dataset, "codes", {codes.begin(), codes.end()});
+  });
 }
 
-template <class S, class Key>
-void write_series_groups(H5::Group& parent, const std::vector<S>& all, Key key) {
-  for (const S& series : all) {
-    H5::Group group = parent.createGroup(h5_name(key(series)));
-    write_columns(group, series);
-  }
+// /runs/<k>/<group>/<name>/<column> for every series of the registry (core/run/series.h).
+void write_series(H5::Group& run, const core::RunResult& result) {
+  core::for_each_series(result, [&](const core::SeriesInfo& info, const auto& all) {
+    H5::Group parent = run.createGroup(std::string(info.hdf5_group));
+    for (const auto& series : all) {
+      H5::Group group = parent.createGroup(h5_name(core::series_name(series)));
+      write_columns(group, series);
+    }
+  });
 }
 
-void write_contacts(H5::Group& contacts, const core::RunResult& result) {
-  write_series_groups(contacts, result.contacts, [](const auto& s) { return s.name; });
-  for (const core::ContactSeries& series : result.contacts) {
-    H5::DataSet phase = contacts.openGroup(h5_name(series.name)).openDataSet("phase");
-    const auto codes = detail::contact_phase_codes();
-    write_string_attribute(phase, "codes", {codes.begin(), codes.end()});
-  }
+// Rub statistics as attributes of the contact's group (created when its series is not stored).
+void write_rub_statistics(H5::Group& run, const core::RunResult& result) {
+  H5::Group contacts =
+      run.openGroup(std::string(core::series_info(core::SeriesKind::contacts).hdf5_group));
   for (const core::RubStats& rub : result.rub) {
     H5::Group group = open_or_create_group(contacts, h5_name(rub.name));
     write_attributes(group, [&](auto f) { detail::for_each_field(rub, f); });
@@ -235,15 +237,8 @@ void write_run(H5::Group& run, const core::RunResult& result) {
   });
   write_string_dataset(run, "warnings", result.warnings);
 
-  const auto by_element = [](const auto& s) { return s.element; };
-  H5::Group orbit = run.createGroup("orbit");
-  write_series_groups(orbit, result.orbits, by_element);
-  H5::Group poincare = run.createGroup("poincare");
-  write_series_groups(poincare, result.poincare, by_element);
-  H5::Group contacts = run.createGroup("contacts");
-  write_contacts(contacts, result);
-  H5::Group bearings = run.createGroup("bearings");
-  write_series_groups(bearings, result.bearings, [](const auto& s) { return s.name; });
+  write_series(run, result);
+  write_rub_statistics(run, result);
   H5::Group extremes = run.createGroup("extremes");
   write_extremes(extremes, result.extremes);
   H5::Group final_state = run.createGroup("final_state");

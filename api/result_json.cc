@@ -21,28 +21,16 @@ void add_fields(const T& item, json& out, json& units) {
                          });
 }
 
+// {column: {"unit", "values"(, "codes")}} of one series, in the registry's order.
 template <class S>
 json columns(const S& series) {
   json out = json::object();
-  detail::for_each_column(series,
-                          [&](std::string_view name, std::string_view unit, const auto& values) {
-                            out[std::string(name)] = {{"unit", unit}, {"values", values}};
-                          });
-  return out;
-}
-
-json contact_columns(const core::ContactSeries& series) {
-  json out = columns(series);
-  json codes = json::array();
-  for (std::string_view name : detail::contact_phase_codes()) codes.push_back(name);
-  out["phase"]["codes"] = std::move(codes);
-  return out;
-}
-
-template <class S, class Key, class Columns>
-json keyed(const std::vector<S>& all, Key key, Columns make_columns) {
-  json out = json::object();
-  for (const S& series : all) out[key(series)] = make_columns(series);
+  core::for_each_column(series, [&](const core::ColumnInfo& column, const auto& values) {
+    json entry = {{"unit", column.unit}, {"values", values}};
+    const std::vector<std::string_view> codes = detail::column_codes(column.codes);
+    if (!codes.empty()) entry["codes"] = codes;
+    out[std::string(column.name)] = std::move(entry);
+  });
   return out;
 }
 
@@ -77,13 +65,12 @@ json run_summary_to_json(const core::RunResult& result) {
 }
 
 json run_series_to_json(const core::RunResult& result) {
-  const auto by_element = [](const auto& s) { return s.element; };
-  const auto by_name = [](const auto& s) { return s.name; };
-  const auto plain = [](const auto& s) { return columns(s); };
-  return {{"orbits", keyed(result.orbits, by_element, plain)},
-          {"poincare", keyed(result.poincare, by_element, plain)},
-          {"contacts", keyed(result.contacts, by_name, contact_columns)},
-          {"bearings", keyed(result.bearings, by_name, plain)}};
+  json out = json::object();
+  core::for_each_series(result, [&](const core::SeriesInfo& info, const auto& all) {
+    json& kind = out[std::string(info.json_key)] = json::object();
+    for (const auto& series : all) kind[core::series_name(series)] = columns(series);
+  });
+  return out;
 }
 
 }  // namespace rotordem::api

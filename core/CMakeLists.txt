@@ -13,11 +13,15 @@ add_library(rotordem_core STATIC
   model/shaft_reduction.cc
   model/workspace.cc
   forces/dynamics.cc
+  run/adaptive_step.cc
+  run/fixed_step.cc
   run/integrators/dopri5.cc
   run/integrators/integrator.cc
   run/integrators/leapfrog.cc
   run/integrators/rk4.cc
   run/integrators/select.cc
+  run/recorder.cc
+  run/run_loop.cc
   run/simulate.cc
   run/stability.cc
   study/floquet.cc

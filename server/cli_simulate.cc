@@ -11,6 +11,7 @@
 
 #include "api/job_json.h"
 #include "api/result_hdf5.h"
+#include "core/run/integrators/integrator.h"
 #include "api/result_json.h"
 #include "api/scene_json.h"
 #include "core/run/simulate.h"
@@ -194,7 +195,7 @@ int simulate_main(int argc, char** argv) {
   nlohmann::json line = {{"status", result.status == core::RunStatus::completed ? "completed"
                                     : result.status == core::RunStatus::diverged ? "diverged"
                                                                                  : "cancelled"},
-                         {"integrator", result.integrator},
+                         {"integrator", core::integrator_name(result.integrator)},
                          {"integrator_reason", result.integrator_reason},
                          {"speed_rpm", result.speed_rpm},
                          {"steps", result.steps},

@@ -5,42 +5,25 @@
 // dimensionless, "" for text).
 #pragma once
 
-#include <concepts>
 #include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "api/enum_names.h"
+#include "core/run/integrators/traits.h"
 #include "core/run/run.h"
+#include "core/run/series.h"
 
 namespace rotordem::api::detail {
 
-template <class S>
-concept TrajectorySeries =
-    std::same_as<S, core::OrbitSeries> || std::same_as<S, core::PoincareSeries>;
-
-template <TrajectorySeries S, class F>
-void for_each_column(const S& s, F&& f) {
-  f("t", "s", s.t);
-  f("x", "m", s.x);
-  f("y", "m", s.y);
-  f("vx", "m/s", s.vx);
-  f("vy", "m/s", s.vy);
-  if constexpr (std::same_as<S, core::OrbitSeries>) {
-    f("spin_angle", "rad", s.spin_angle);
-    f("spin_rate", "rad/s", s.spin_rate);
-  }
-}
-
-// `phase` holds core::ContactPhase codes (see contact_phase_codes()).
-template <class F>
-void for_each_column(const core::ContactSeries& s, F&& f) {
-  f("t", "s", s.t);
-  f("normal_force", "N", s.normal_force);
-  f("tangential_force", "N", s.tangential_force);
-  f("penetration", "m", s.penetration);
-  f("phase", "-", s.phase);
+// f(name, unit, values) for every column of a series, in the order of the registry
+// (core/run/series.h), which holds the names and units.
+template <class S, class F>
+void for_each_column(const S& series, F&& f) {
+  core::for_each_column(series, [&](const core::ColumnInfo& column, const auto& values) {
+    f(column.name, column.unit, values);
+  });
 }
 
 // names[code] is the name of core::ContactPhase code `code` (the codes are 0, 1, 2, ...).
@@ -51,12 +34,15 @@ inline std::vector<std::string_view> contact_phase_codes() {
   return names;
 }
 
-template <class F>
-void for_each_column(const core::BearingSeries& s, F&& f) {
-  f("t", "s", s.t);
-  f("force_x", "N", s.force_x);
-  f("force_y", "N", s.force_y);
-  f("eccentricity", "-", s.eccentricity);  // e/C
+// The names of the codes of a coded column (empty for a plain one).
+inline std::vector<std::string_view> column_codes(core::ColumnCodes codes) {
+  switch (codes) {
+    case core::ColumnCodes::none:
+      return {};
+    case core::ColumnCodes::contact_phase:
+      return contact_phase_codes();
+  }
+  return {};
 }
 
 template <class F>
@@ -92,7 +78,7 @@ void for_each_field(const core::Divergence& d, F&& f) {
 template <class F>
 void for_each_summary_field(const core::RunResult& r, F&& f) {
   f("status", "", std::string(to_string(r.status)));
-  f("integrator", "", r.integrator);
+  f("integrator", "", std::string(core::integrator_traits(r.integrator).name));
   f("integrator_reason", "", r.integrator_reason);
   f("resolution_error", "length scale", r.resolution_error);
   f("speed_rpm", "rpm", r.speed_rpm);

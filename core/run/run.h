@@ -107,7 +107,8 @@ struct ElementExtremes {
 struct RunResult {
   RunStatus status = RunStatus::completed;
   Divergence divergence;               // meaningful when status == diverged
-  std::string integrator;              // name of the method actually used
+  IntegratorKind integrator = IntegratorKind::automatic;  // the method actually used (a run
+                                       // always resolves `automatic`; integrator_name() at the edge)
   std::string integrator_reason;       // why (automatic: the scene's regime and the rule)
   double resolution_error = -1.0;      // fixed step: the last dt vs dt/2 check, positions after
                                        // the checked span (automatic: one revolution on the

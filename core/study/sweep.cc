@@ -11,6 +11,9 @@
 #include "core/analysis/poincare.h"
 #include "core/run/integrators/integrator.h"
 #include "core/run/integrators/select.h"
+#include "core/run/integrators/traits.h"
+#include "core/run/recorder.h"
+#include "core/run/series.h"
 #include "core/run/simulate.h"
 #include "core/run/stability.h"
 #include "core/model/workspace.h"
@@ -28,9 +31,9 @@ constexpr int kConvergenceStride = 16;
 // is nearly periodic: a slowly converging orbit next to a flip (multiplier ~ -1), not a torus
 // or chaos. The monitor keeps it running instead of calling it stationary.
 constexpr double kNearlyPeriodicFactor = 1e3;
-// Orbit samples per revolution for the spectrum (physics.md §5.2(c): >= 8).
+// Orbit samples per revolution for the spectrum (docs/physics.md §5.2(c): >= 8).
 constexpr int kSpectrumSamplesPerRevolution = 16;
-// Benettin settings per speed, in revolutions: shorter than physics.md's 100 + 1000 because it
+// Benettin settings per speed, in revolutions: shorter than docs/physics.md's 100 + 1000 because it
 // runs only when the Poincare test alone cannot decide (see classify_speed); the block spread
 // tells whether the estimate is resolved.
 constexpr int kLyapunovTransient = 50;
@@ -39,7 +42,10 @@ constexpr int kLyapunovBlocks = 10;
 // From the recorded window (lyapunov_exponent): at least this many averaged intervals, else the
 // exponent is computed from the final state with kLyapunovIntervals.
 constexpr int kLyapunovMinWindowIntervals = 100;
-// Separation of the perturbed trajectory, in units of the length scale (physics.md §5.2(a)).
+// A converged period-1 or period-2 classified with at least this confidence needs no Lyapunov
+// exponent (the two extra trajectories would not change the regime).
+constexpr double kConfidentWithoutLyapunov = 0.9;
+// Separation of the perturbed trajectory, in units of the length scale (docs/physics.md §5.2(a)).
 constexpr double kLyapunovSeparation = 1e-9;
 // Cost model of estimate_cost: seconds per force evaluation and element, measured on the
 // 2-core CI machine class with the Adiletta rig (tests/bench/).
@@ -176,19 +182,24 @@ SpeedResult run_speed(const JobDesc& job, const Model& m, double rpm, const Stat
     opt.period.max_period = job.analysis.max_period;
     opt.period.tolerance = job.run.convergence_tolerance;
     opt.zero_one = job.analysis.zero_one_test;
-    if (job.analysis.plane == PoincarePlane::x_vx) {
-      opt.period.plane_u = 0;
-      opt.period.plane_v = 2;
-    } else if (job.analysis.plane == PoincarePlane::y_vy) {
-      opt.period.plane_u = 1;
-      opt.period.plane_v = 3;
+    switch (job.analysis.plane) {
+      case PoincarePlane::x_y:  // the classifier's default plane
+        break;
+      case PoincarePlane::x_vx:
+        opt.period.plane_u = 0;
+        opt.period.plane_v = 2;
+        break;
+      case PoincarePlane::y_vy:
+        opt.period.plane_u = 1;
+        opt.period.plane_v = 3;
+        break;
     }
     out.classification = analysis::classify(pts, in, opt);
     // The LLE costs two extra trajectories: computed only when the Poincare test does not
     // settle the regime on its own (not a clean, converged period-1 or period-2).
     const bool clean_low_period = out.classification.regime == "period-1" ||
                                   out.classification.regime == "period-2";
-    const bool needs_lle = !(clean_low_period && out.classification.confidence >= 0.9 &&
+    const bool needs_lle = !(clean_low_period && out.classification.confidence >= kConfidentWithoutLyapunov &&
                              !out.classification.evidence.transient);
     if (job.analysis.lyapunov && needs_lle && out.run.status == RunStatus::completed &&
         omega > 0.0 && !(cancel && cancel->load())) {
@@ -218,10 +229,7 @@ SpeedResult run_speed(const JobDesc& job, const Model& m, double rpm, const Stat
 // replaying the reference's adaptive steps.
 analysis::LyapunovResult lyapunov_exponent(const Model& m, const RunResult& run, double omega,
                                            double length, double tolerance) {
-  const IntegratorKind kind = run.integrator == "rk4"                  ? IntegratorKind::rk4
-                              : run.integrator == "central_difference" ? IntegratorKind::central_difference
-                              : run.integrator == "dopri5"             ? IntegratorKind::dopri5
-                                                                       : IntegratorKind::leapfrog;
+  const IntegratorKind kind = run.integrator;
   const std::vector<State>& window = run.section_states;
   const bool from_window = kind == IntegratorKind::rk4 && !(m.drive.run_up_duration > 0.0) &&
                            static_cast<int>(window.size()) >
@@ -365,7 +373,8 @@ JobCost estimate_cost(const JobDesc& job, const Model& model) {
                                ? std::max(job.run.max_transient_revolutions, job.run.discard_revolutions)
                                : job.run.discard_revolutions;
   const double lle = job.analysis.lyapunov ? 2.0 * (kLyapunovTransient + kLyapunovIntervals) : 0.0;
-  const double safety = job.numerics.safety_factor > 0.0 ? job.numerics.safety_factor : 0.5;
+  const double safety = job.numerics.safety_factor > 0.0 ? job.numerics.safety_factor
+                                                         : RunConfig{}.safety_factor;
   const OutputRequest& out = job.numerics.outputs;
   for (double rpm : job.sweep.speeds_rpm) {
     const double omega = rpm_to_rad_s(rpm);
@@ -381,19 +390,31 @@ JobCost estimate_cost(const JobDesc& job, const Model& model) {
     const IntegratorKind kind = cfg.integrator == IntegratorKind::automatic
                                     ? choose_integrator(model, cfg, omega).kind
                                     : cfg.integrator;
-    // Force evaluations per step: RK4 4, Dormand-Prince 6 (FSAL), the leapfrog family 1.
-    const double evals = kind == IntegratorKind::rk4 ? 4.0 : kind == IntegratorKind::dopri5 ? 6.0 : 1.0;
+    const double evals = integrator_traits(kind).evaluations_per_step;
     cost.revolutions += revs;
     cost.steps += revs * spr;
     cost.force_evaluations += revs * spr * evals;
     const double per_rev_orbit =
         out.orbit_samples_per_revolution > 0 ? out.orbit_samples_per_revolution
                                              : spr / std::max(1, out.orbit_decimation);
-    cost.output_points += job.run.revolutions *
-                          (static_cast<double>(out.orbit_elements.size()) * 7.0 * per_rev_orbit +
-                           static_cast<double>(out.poincare_elements.size()) * 5.0 +
-                           (out.contact_forces ? 5.0 * static_cast<double>(model.contacts.size()) * per_rev_orbit : 0.0) +
-                           (out.bearing_forces ? 4.0 * static_cast<double>(model.bearings.size()) * per_rev_orbit : 0.0));
+    // Stored points per recorded revolution: owners x columns x samples, for every series of
+    // the registry the outputs ask for.
+    double per_revolution = 0.0;
+    for (const SeriesInfo& info : kSeries) {
+      const double owners = static_cast<double>(requested_owners(model, out, info.kind).size());
+      double samples = 0.0;
+      switch (info.rate) {
+        case SeriesRate::state:
+        case SeriesRate::evaluation:
+          samples = per_rev_orbit;
+          break;
+        case SeriesRate::section:
+          samples = 1.0;
+          break;
+      }
+      per_revolution += owners * static_cast<double>(info.num_columns) * samples;
+    }
+    cost.output_points += job.run.revolutions * per_revolution;
   }
   cost.estimated_seconds =
       cost.force_evaluations * kSecondsPerElementEvaluation * std::max(1, model.num_elements);

@@ -118,24 +118,9 @@ std::vector<T> read_hyperslab(const H5::DataSet& dataset, const H5::PredType& me
   return values;
 }
 
-struct SeriesKindName {
-  SeriesKind kind;
-  std::string_view segment;  // in the URL
-  const char* group;         // in the HDF5 run group
-};
-constexpr SeriesKindName kSeriesKinds[] = {
-    {SeriesKind::orbit, "orbit", "orbit"},
-    {SeriesKind::poincare, "poincare", "poincare"},
-    {SeriesKind::contact_forces, "contact-forces", "contacts"}};
-
-const SeriesKindName& kind_name(SeriesKind kind) {
-  for (const SeriesKindName& k : kSeriesKinds) {
-    if (k.kind == kind) return k;
-  }
-  return kSeriesKinds[0];
+std::string group_name(SeriesKind kind) {
+  return std::string(core::series_info(kind).hdf5_group);
 }
-
-const char* group_name(SeriesKind kind) { return kind_name(kind).group; }
 
 struct SeriesGroup {
   std::string name;  // unescaped
@@ -251,21 +236,32 @@ json result_document(const std::string& id, const json& summary) {
   for (std::size_t k = 0; k < speeds.size(); ++k) {
     const std::string speed = base + "/speeds/" + std::to_string(k);
     speeds[k]["index"] = k;
-    speeds[k]["links"] = {{"orbit", speed + "/orbit"},
-                          {"poincare", speed + "/poincare"},
-                          {"contact_forces", speed + "/contact-forces"}};
+    json links = json::object();
+    for (const core::SeriesInfo& info : core::kSeries) {
+      links[std::string(info.link)] = speed + "/" + std::string(info.path_segment);
+    }
+    speeds[k]["links"] = std::move(links);
   }
   return document;
 }
 
 std::optional<SeriesKind> parse_series_kind(std::string_view segment) {
-  for (const SeriesKindName& k : kSeriesKinds) {
-    if (k.segment == segment) return k.kind;
+  for (const core::SeriesInfo& info : core::kSeries) {
+    if (info.path_segment == segment) return info.kind;
   }
   return std::nullopt;
 }
 
-std::string_view to_string(SeriesKind kind) { return kind_name(kind).segment; }
+std::string_view to_string(SeriesKind kind) { return core::series_info(kind).path_segment; }
+
+std::string series_segments() {
+  std::string out;
+  for (const core::SeriesInfo& info : core::kSeries) {
+    if (!out.empty()) out += ", ";
+    out += info.path_segment;
+  }
+  return out;
+}
 
 SliceResult read_series_slice(const fs::path& file, const SliceRequest& request) {
   SliceResult result;

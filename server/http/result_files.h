@@ -3,7 +3,8 @@
 //   result.h5     the whole job (api::write_sweep_hdf5: /runs/<k>/... per speed, /sweep)
 //   summary.json  GET /v1/jobs/{id}/result: api::sweep_summary_json plus links to the series
 //
-// Series slices are hyperslab reads of /runs/<k>/{orbit,poincare,contacts}/<name>/<column>:
+// Series slices are hyperslab reads of /runs/<k>/<group>/<name>/<column> for every series of
+// the registry (core/run/series.h: the URL segment, the HDF5 group, the result links):
 // only the selected samples are read, never a whole dataset. The HDF5 C++ API is not
 // thread-safe, so every read holds api::hdf5_mutex() (as the writers do).
 #pragma once
@@ -16,6 +17,7 @@
 #include <string_view>
 #include <variant>
 
+#include "core/run/series.h"
 #include "core/study/job.h"
 
 namespace rotordem::server {
@@ -39,9 +41,10 @@ int remove_stale_files(const std::filesystem::path& jobs_dir,
 // and in each speed its index and the links to its series.
 nlohmann::json result_document(const std::string& id, const nlohmann::json& summary);
 
-enum class SeriesKind { orbit, poincare, contact_forces };
+using core::SeriesKind;
 std::optional<SeriesKind> parse_series_kind(std::string_view path_segment);
 std::string_view to_string(SeriesKind kind);  // the path segment
+std::string series_segments();                // "orbit, poincare, ...": every path segment
 
 struct SliceRequest {
   SeriesKind kind = SeriesKind::orbit;

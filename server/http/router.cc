@@ -642,7 +642,7 @@ Reply Router::series(const Context& c) const {
   if (!kind) {
     return problem_reply(
         c, make_problem("not-found", "no series " + c.param("series") +
-                                         "; series: orbit, poincare, contact-forces"));
+                                         "; series: " + series_segments()));
   }
   auto found = find_job(c, true);
   if (auto* reply = std::get_if<Reply>(&found)) return std::move(*reply);
@@ -680,7 +680,7 @@ Reply Router::series(const Context& c) const {
       errors.push_back({{"parameter", key},
                         {"message",
                          "unknown parameter; series take start, count, stride and "
-                         "element (or name, for contacts)"}});
+                         "element (or name, for contacts and bearings)"}});
     }
   }
   if (!errors.empty()) return problem_reply(c, bad_parameters(errors));

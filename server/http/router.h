@@ -7,7 +7,7 @@
 //   GET  /v1/jobs/{id}                 DELETE /v1/jobs/{id}
 //   POST /v1/jobs/{id}/cancel
 //   GET  /v1/jobs/{id}/result          GET /v1/jobs/{id}/result.h5
-//   GET  /v1/jobs/{id}/speeds/{k}/{orbit|poincare|contact-forces}
+//   GET  /v1/jobs/{id}/speeds/{k}/{series}   (every series of core/run/series.h)
 // JSON GET responses carry a strong ETag (a hash of the bytes) and answer If-None-Match with
 // 304, so a polling dashboard transfers nothing while a job does not change.
 #pragma once

@@ -8,13 +8,14 @@ add_executable(api_tests
   result_hdf5_test.cc
   result_json_test.cc
   scene_json_test.cc
+  series_test.cc
   schema_test.cc
   synthetic_result.cc
   test_util.cc
 )
 target_compile_definitions(api_tests PRIVATE ROTORDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(api_tests PRIVATE rotordem_api GTest::gtest_main rotordem_warnings)
-gtest_discover_tests(api_tests)
+gtest_discover_tests(api_tests PROPERTIES LABELS unit)
 
 add_executable(api_h5_sample h5_sample_main.cc synthetic_result.cc)
 target_link_libraries(api_h5_sample PRIVATE rotordem_api rotordem_warnings)
@@ -34,13 +35,13 @@ if(ROTORDEM_TEST_PYTHON)
   add_test(NAME api_schema_examples
     COMMAND ${ROTORDEM_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_schema.py
             ${PROJECT_SOURCE_DIR}/api)
-  set_tests_properties(api_schema_examples PROPERTIES SKIP_RETURN_CODE 77)
+  set_tests_properties(api_schema_examples PROPERTIES SKIP_RETURN_CODE 77 LABELS unit)
 
   set(_rotordem_h5_sample ${CMAKE_CURRENT_BINARY_DIR}/api_h5_sample.h5)
   add_test(NAME api_hdf5_sample_write COMMAND api_h5_sample ${_rotordem_h5_sample})
-  set_tests_properties(api_hdf5_sample_write PROPERTIES FIXTURES_SETUP api_h5_sample)
+  set_tests_properties(api_hdf5_sample_write PROPERTIES FIXTURES_SETUP api_h5_sample LABELS unit)
   add_test(NAME api_hdf5_h5py
     COMMAND ${ROTORDEM_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_h5.py ${_rotordem_h5_sample})
   set_tests_properties(api_hdf5_h5py PROPERTIES FIXTURES_REQUIRED api_h5_sample
-    SKIP_RETURN_CODE 77)
+    SKIP_RETURN_CODE 77 LABELS unit)
 endif()

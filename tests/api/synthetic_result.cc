@@ -9,7 +9,7 @@ core::RunResult synthetic_result(core::RunStatus status) {
   const double omega = kSpeedRpm * 2.0 * std::numbers::pi / 60.0;  // [rad/s]
   core::RunResult r;
   r.status = status;
-  r.integrator = "leapfrog";
+  r.integrator = core::IntegratorKind::leapfrog;
   r.speed_rpm = kSpeedRpm;
   r.dt = kDt;
   r.steps_per_revolution = 1000;

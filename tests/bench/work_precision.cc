@@ -245,7 +245,7 @@ void bench_scene(const BenchScene& b, int repeats, const std::string& method_fil
     }
     Row row;
     row.scene = b.name;
-    row.method = r.integrator + (s.kind == IntegratorKind::automatic ? "(auto)" : "");
+    row.method = std::string(integrator_name(r.integrator)) + (s.kind == IntegratorKind::automatic ? "(auto)" : "");
     row.setting = s.label();
     row.steps_per_rev = static_cast<double>(r.steps) / (b.discard + keep);
     row.evals_per_rev = static_cast<double>(r.force_evaluations) / (b.discard + keep);
@@ -638,7 +638,8 @@ int cmd_sweep(int argc, char** argv) {
     }
     std::ostringstream reg;
     for (const auto& [k, v] : regimes) reg << k << ":" << v << " ";
-    const std::string integrator = r.speeds.empty() ? "" : r.speeds.front().run.integrator;
+    const std::string integrator =
+        r.speeds.empty() ? "" : integrator_name(r.speeds.front().run.integrator);
     f << what << "," << integrator << "," << r.speeds.size() << "," << r.threads << ","
       << r.wall_time_s << "," << transient / static_cast<double>(r.speeds.size()) << ","
       << converged << "," << steps << "," << evals << ",\"" << reg.str() << "\"\n";

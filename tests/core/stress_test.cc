@@ -29,7 +29,7 @@ using testing::ring;
 
 constexpr double kReferenceTolerance = 1e-10;  // dopri5 references (units of the clearance)
 
-// Rigid Adiletta rig (physics.md §1.6, reading A) with clearance C and unbalance m_u r_u.
+// Rigid Adiletta rig (docs/physics.md §1.6, reading A) with clearance C and unbalance m_u r_u.
 Scene rig(double clearance, double unbalance_me) {
   Scene s;
   s.elements.push_back(disk("rotor", 15.43, 0.040, SpinMode::driven));
@@ -156,7 +156,7 @@ TEST(Stress, SteelContactFullAnnularRub) {
   ASSERT_EQ(ref.status, RunStatus::completed) << ref.divergence.reason;
   EXPECT_GT(ref.rub.at(0).contact_time_fraction, 0.99) << "permanent contact";
   const RunResult automatic = simulate(*model, cfg);
-  EXPECT_EQ(judge(automatic, ref, 8, kDelta, kAgreement), Outcome::agrees) << automatic.integrator;
+  EXPECT_EQ(judge(automatic, ref, 8, kDelta, kAgreement), Outcome::agrees) << integrator_name(automatic.integrator);
   // Fixed steps from coarse to fine: each agrees, flags itself or diverges, never silently wrong.
   for (IntegratorKind kind : {IntegratorKind::leapfrog, IntegratorKind::rk4}) {
     for (int spr : {16, 64, 256, 1024}) {
@@ -251,9 +251,9 @@ TEST(Stress, ColdStartIntoFirstImpact) {
   ASSERT_EQ(ref.status, RunStatus::completed) << ref.divergence.reason;
   EXPECT_GT(ref.rub.size(), 0u);
   const RunResult automatic = simulate(*model, cfg);
-  EXPECT_EQ(judge(automatic, ref, 4, kDelta, kAgreement), Outcome::agrees) << automatic.integrator;
+  EXPECT_EQ(judge(automatic, ref, 4, kDelta, kAgreement), Outcome::agrees) << integrator_name(automatic.integrator);
   // The automatic leapfrog step resolves the first impact by refinement (the step is rejected
-  // and retaken), and says so. 30 steps per impact leave ~0.3 % restitution error (physics.md
+  // and retaken), and says so. 30 steps per impact leave ~0.3 % restitution error (docs/physics.md
   // §4.3): the post-impact transient is ~4e-3 delta off, still decaying at the window.
   constexpr double kLeapfrogAgreement = 1e-2;  // [delta]
   RunConfig lf = cfg;

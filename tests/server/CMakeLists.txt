@@ -21,6 +21,7 @@ set(_rotordem_server_tests
   lifecycle 120 0
   errors 120 0
   openapi 120 0
+  series 120 0
   cli 120 0
   http_limits 120 1
   queue 180 1

@@ -84,7 +84,7 @@ class OpenApiTest(ServerTest):
         self.validate(done, "Job")
         self.validate(s.get("/v1/jobs").json(), "JobList")
         self.validate(s.get("/v1/jobs/%s/result" % job_id).json(), "Result")
-        for kind in ("orbit", "poincare", "contact-forces"):
+        for kind in ("orbit", "poincare", "contact-forces", "bearings"):
             self.validate(s.get("/v1/jobs/%s/speeds/0/%s?count=3" % (job_id, kind)).json(),
                           "SeriesSlice")
         self.validate(s.get("/readyz").json(), "Readiness")

@@ -99,7 +99,7 @@ TEST(AdilettaLyapunov, WindowReferenceIsTheRunsOneRevolutionMap) {
   cfg.outputs.section_states = true;
   const core::RunResult run = core::simulate(m, cfg);
   ASSERT_EQ(run.status, core::RunStatus::completed);
-  ASSERT_EQ(run.integrator, "rk4");
+  ASSERT_EQ(run.integrator, core::IntegratorKind::rk4);
   ASSERT_EQ(run.section_states.size(), static_cast<std::size_t>(kWindow));
   const double omega = core::rpm_to_rad_s(kRpm);
   const double c = m.bearings.front().clearance;  // the length scale of the sweep [m]

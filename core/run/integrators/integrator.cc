@@ -3,23 +3,12 @@
 #include <cmath>
 
 #include "core/forces/dynamics.h"
+#include "core/run/integrators/traits.h"
 
 namespace rotordem::core {
 
 const char* integrator_name(IntegratorKind kind) {
-  switch (kind) {
-    case IntegratorKind::automatic:
-      return "automatic";
-    case IntegratorKind::central_difference:
-      return "central_difference";
-    case IntegratorKind::leapfrog:
-      return "leapfrog";
-    case IntegratorKind::rk4:
-      return "rk4";
-    case IntegratorKind::dopri5:
-      return "dopri5";
-  }
-  return "unknown";
+  return integrator_traits(kind).name.data();  // the table's literals are NUL-terminated
 }
 
 void start_integration(const Model& m, IntegratorKind kind, double dt, State& s, Workspace& ws,
@@ -28,9 +17,7 @@ void start_integration(const Model& m, IntegratorKind kind, double dt, State& s,
   ws.set_step(dt);
   ws.fault = StepFault::none;
   if (s.contacts.size() != m.contacts.size()) s.contacts.assign(m.contacts.size(), {});
-  const bool leapfrog_family =
-      kind == IntegratorKind::central_difference || kind == IntegratorKind::leapfrog;
-  if (!leapfrog_family) {
+  if (!integrator_traits(kind).half_step_velocity) {
     s.v_half.resize(0);
     return;
   }
