@@ -1,6 +1,6 @@
 // Regime decision for one speed: period-N, quasi-periodic, chaotic or diverged, with evidence.
 //
-// Method (physics.md §5.2(d)):
+// Method (docs/physics.md §5.2(d)):
 //   1. diverged run or non-finite Poincare points -> "diverged".
 //   2. Period-n test with the transient guard (poincare.h): periodic -> "period-n"; a residual
 //      still contracting towards Period-m -> "period-m" with reduced confidence and a note
@@ -21,7 +21,7 @@
 //      capped at kUndecidedMaxConfidence, with a note per conflicting indicator.
 //
 // Confidence is a heuristic in [0, 1], not a probability: 1 for a clean decision, about 0.9 when
-// the physics.md rule holds with all evidence, <= 0.75 in the undecided band.
+// the docs/physics.md rule holds with all evidence, <= 0.75 in the undecided band.
 //
 // Units: the LLE is per Poincare iterate (per revolution); points are nondimensional.
 #pragma once
@@ -40,21 +40,21 @@
 
 namespace rotordem::core::analysis {
 
-// physics.md §5.2(b),(d): K above this is chaos.
+// docs/physics.md §5.2(b),(d): K above this is chaos.
 inline constexpr double kChaosK = 0.8;
-// physics.md §5.2(b),(d): K below this is regular (periodic or quasi-periodic).
+// docs/physics.md §5.2(b),(d): K below this is regular (periodic or quasi-periodic).
 inline constexpr double kRegularK = 0.2;
-// physics.md §5.2(d): chaos needs LLE > 1e-3 per revolution together with K > kChaosK.
+// docs/physics.md §5.2(d): chaos needs LLE > 1e-3 per revolution together with K > kChaosK.
 inline constexpr double kChaosLle = 1e-3;
-// physics.md §5.2(a): LLE > 1e-2 per revolution is chaos on its own (observed 0.05-0.45).
+// docs/physics.md §5.2(a): LLE > 1e-2 per revolution is chaos on its own (observed 0.05-0.45).
 inline constexpr double kStrongChaosLle = 1e-2;
-// physics.md §5.2(a),(d): a torus has |LLE| < 2-3e-3 per revolution at 1000 revolutions.
+// docs/physics.md §5.2(a),(d): a torus has |LLE| < 2-3e-3 per revolution at 1000 revolutions.
 inline constexpr double kQuasiPeriodicLle = 2.5e-3;
-// physics.md §5.1(i), §5.2(a): a periodic attractor has LLE < -0.01 per revolution.
+// docs/physics.md §5.1(i), §5.2(a): a periodic attractor has LLE < -0.01 per revolution.
 inline constexpr double kPeriodicLle = -1e-2;
-// physics.md §5.1(iii): P-n with n >= 9 is usually frequency locking on a torus.
+// docs/physics.md §5.1(iii): P-n with n >= 9 is usually frequency locking on a torus.
 inline constexpr int kHighPeriod = 9;
-// physics.md §5.1: the Period-n window should hold >= 64 n points; fewer is noted.
+// docs/physics.md §5.1: the Period-n window should hold >= 64 n points; fewer is noted.
 inline constexpr int kRecommendedPointsPerPeriod = 64;
 // Broadband floor within 80 dB of the strongest line is chaos-like: the Ueda-Duffing chaos sits
 // near -55 dB, clean periodic and two-frequency signals far below -150 dB (tests/analysis).
@@ -74,7 +74,7 @@ struct ClassifyOptions {
 };
 
 // A uniformly sampled observable of the orbit (e.g. x(t) of the observed element, >= 8
-// samples per revolution over >= 512 revolutions, physics.md §5.2(c)).
+// samples per revolution over >= 512 revolutions, docs/physics.md §5.2(c)).
 struct OrbitSignal {
   std::span<const double> values;  // empty: no spectrum
   double sample_interval = 0.0;    // [s]

@@ -6,7 +6,7 @@
 // velocities by C*omega) so that one tolerance fits every coordinate.
 //
 // Distances between Poincare points are in the infinity norm, ||a - b||_inf = max_i |a_i - b_i|,
-// as in the Period-n test of physics.md §5.1; with it the diameter of a point set is simply its
+// as in the Period-n test of docs/physics.md §5.1; with it the diameter of a point set is simply its
 // largest coordinate range.
 //
 // Bad numeric input (too few points, NaN, a non-positive sample interval) is not an error: every

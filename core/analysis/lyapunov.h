@@ -1,6 +1,6 @@
 // Largest Lyapunov exponent by two-trajectory renormalisation (Benettin).
 //
-// Method (physics.md §5.2(a); Benettin, Galgani, Giorgilli & Strelcyn, Meccanica 15 (1980) 9;
+// Method (docs/physics.md §5.2(a); Benettin, Galgani, Giorgilli & Strelcyn, Meccanica 15 (1980) 9;
 // Wolf, Swift, Swinney & Vastano, Physica D 16 (1985) 285). A reference and a perturbed state
 // start d0 apart. Every renormalisation interval (e.g. one revolution) both are advanced, their
 // distance d_k measured, and the perturbed state pulled back along the separation to d0:
@@ -33,9 +33,9 @@
 namespace rotordem::core::analysis {
 
 struct LyapunovOptions {
-  double initial_separation = 1e-9;  // d0 (physics.md: 1e-9 in the nondimensional state)
-  int num_transient = 100;           // renormalised, not averaged (physics.md: >= 100 revs)
-  int num_intervals = 1000;          // K, averaged (physics.md: >= 1000 revs)
+  double initial_separation = 1e-9;  // d0 (docs/physics.md: 1e-9 in the nondimensional state)
+  int num_transient = 100;           // renormalised, not averaged (docs/physics.md: >= 100 revs)
+  int num_intervals = 1000;          // K, averaged (docs/physics.md: >= 1000 revs)
   int num_blocks = 10;               // blocks for the spread
   double interval_length = 1.0;      // one interval in the caller's unit (1 rev, or T [s])
   // Sequential stop (off by default): after each completed block, from min_blocks_to_stop

@@ -1,6 +1,6 @@
 // Period-n detection on a sequence of Poincare points, with a transient guard.
 //
-// Method (physics.md §5.1). P_0 ... P_{N-1} are the once-per-revolution samples of the observed
+// Method (docs/physics.md §5.1). P_0 ... P_{N-1} are the once-per-revolution samples of the observed
 // element, nondimensionalised by the caller (positions / C, velocities / (C omega)), one per row
 // of an N x d matrix. With the residual
 //
@@ -25,7 +25,7 @@
 // itself (within tolerance) is reported but does not change the verdict; converged() refuses it
 // until r_n is kSettledFraction below tol.
 //
-// Rotation number (physics.md §5.1 pitfall iii). In a plane (u, v) of the state the points wind
+// Rotation number (docs/physics.md §5.1 pitfall iii). In a plane (u, v) of the state the points wind
 // around their centroid; with theta_k their polar angle and the increments
 // dtheta_k = wrap(theta_{k+1} - theta_k) in (-pi, pi], the rotation number is
 // mean(dtheta) / (2 pi) mod 1, in [0, 1). For a Period-n set it is exactly w/n (w the winding of
@@ -63,11 +63,11 @@ inline constexpr double kClosedCurveMaxGap = 2.0 * std::numbers::pi / 32.0;
 inline constexpr double kRoughnessQuantile = 0.95;
 
 struct PeriodOptions {
-  int max_period = 16;             // n_max (physics.md §5.1)
+  int max_period = 16;             // n_max (docs/physics.md §5.1)
   double tolerance = 1e-6;         // tol on ||P_{k+n} - P_k||_inf, nondimensional (RK4 value)
-  int min_points_per_period = 16;  // n is tested only if N >= this * n (physics.md advises 64)
+  int min_points_per_period = 16;  // n is tested only if N >= this * n (docs/physics.md advises 64)
   double scale = 0.0;              // orbit diameter for r_c; 0 = extent of the Poincare set
-  double cluster_radius = 1e-3;    // r_c / scale (physics.md: 1e-3 ... 1e-2); r_c >= tol
+  double cluster_radius = 1e-3;    // r_c / scale (docs/physics.md: 1e-3 ... 1e-2); r_c >= tol
   int plane_u = 0;                 // column of the first in-plane coordinate (rotation number)
   int plane_v = 1;                 // column of the second
 };

@@ -1,6 +1,6 @@
 // Amplitude spectrum of a real, uniformly sampled signal, with peak picking and a broadband floor.
 //
-// Method (physics.md §5.2(c)). The window-weighted mean is removed, the N samples are
+// Method (docs/physics.md §5.2(c)). The window-weighted mean is removed, the N samples are
 // multiplied by the periodic Hann window w_j = (1 - cos(2 pi j / N)) / 2, zero-padded to
 // L = the next power of two >= padding_factor N, and transformed by the radix-2 FFT (fft.h).
 // Zero padding, not Bluestein:

@@ -1,6 +1,6 @@
 // Gottwald-Melbourne 0-1 test for chaos, modified (D_c) version.
 //
-// Method (physics.md §5.2(b); Gottwald & Melbourne, Proc. R. Soc. A 460 (2004) 603 and SIAM
+// Method (docs/physics.md §5.2(b); Gottwald & Melbourne, Proc. R. Soc. A 460 (2004) 603 and SIAM
 // J. Appl. Dyn. Syst. 8 (2009) 129). Input: a scalar observable phi_j, j = 1 ... N, sampled on
 // the Poincare section (once per revolution; oversampled continuous data give a false K ~ 0).
 // For each frequency c:
@@ -32,7 +32,7 @@ namespace rotordem::core::analysis {
 
 // Below this many samples M_c(n) has too few lags (N/10 < 10) for a correlation.
 inline constexpr int kZeroOneMinSamples = 100;
-// physics.md §5.2(b): N >= 1000 for a reliable K; fewer is allowed but noted.
+// docs/physics.md §5.2(b): N >= 1000 for a reliable K; fewer is allowed but noted.
 inline constexpr int kZeroOneRecommendedSamples = 1000;
 
 struct ZeroOneOptions {

@@ -6,7 +6,7 @@
 // length (the undeformed shaft is straight, all centres on the axis) that is the vector law
 // above. Eq. (28) applies the damper only along the line of centres, which leaves a circular
 // (forward-whirl) relative motion undamped; rotordem damps the full relative velocity, the
-// law of the Jeffcott rotor m z'' + c z' + k z that the closed forms (physics.md §4.1) use.
+// law of the Jeffcott rotor m z'' + c z' + k z that the closed forms (docs/physics.md §4.1) use.
 #pragma once
 
 #include "core/model/model.h"

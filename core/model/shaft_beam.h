@@ -21,7 +21,7 @@
 //   * M_k = EI w''(z_k): the curvature-signed bending moment [N m], the one the equation above
 //     is written in (it is the slope-continuity condition w'(z_k^-) = w'(z_k^+)). Under a load
 //     along +w it is negative (sagging) and over an interior support positive (hogging):
-//     M_k = -(the sagging-positive moment of physics.md §4.6), e.g. +3(P1+P2)L/32 over the
+//     M_k = -(the sagging-positive moment of docs/physics.md §4.6), e.g. +3(P1+P2)L/32 over the
 //     middle support of two equal spans.
 //   * With s_k = (M_k - M_{k-1})/L_k = dM/dz on interval k and s_0 = s_n = 0 (free ends), the
 //     force the rest of the system must apply to node k to hold the deflection w is

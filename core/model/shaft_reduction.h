@@ -1,5 +1,5 @@
 // SpanReduction: the paper's §3 reduction of a multi-span shaft to single spans, as reported
-// quantities (equivalent stiffness and equivalent loads, physics.md §4.6).
+// quantities (equivalent stiffness and equivalent loads, docs/physics.md §4.6).
 //
 // Given a ShaftBeam (nodes, EI per interval), a set of support nodes (rigid pins: w = 0, no
 // settlement, free rotation) and a set of load nodes (point loads P_j along +w), the shaft is
@@ -12,7 +12,7 @@
 // over the interior supports: simply supported spans, overhangs as cantilevers of the end
 // spans) and m_t the triangular diagram of a unit moment over interior support t. For a span
 // of uniform EI these are exactly the classical coefficients L/(6EI), L/(3EI) and load terms
-// P a b (L + a)/(6 L EI) of physics.md §4.6; a stepped span is integrated exactly (every
+// P a b (L + a)/(6 L EI) of docs/physics.md §4.6; a stepped span is integrated exactly (every
 // diagram is linear between nodes). Then, by the unit-load theorem,
 //
 //   F_ij = int M_j m0_i / EI dz              flexibility [m/N]: deflection at i per unit P_j
@@ -24,7 +24,7 @@
 // (a reaction is the force the support exerts on the shaft, so a downward load gives mostly
 // upward, i.e. negative-along-the-load, reactions: sum of reactions = -sum of loads);
 // moments are M = EI w'' (hogging over an interior support is positive:
-// M = -(the sagging-positive moment of physics.md)).
+// M = -(the sagging-positive moment of docs/physics.md)).
 //
 // What is reduced and what is approximated:
 //   * Exact (for the Euler-Bernoulli model): the reduction is static condensation with rigid

@@ -1,5 +1,5 @@
 // Time-step selection for the explicit methods, from the stability limit of the linearised
-// system, contact and oil-film stiffness included (physics.md §4.8).
+// system, contact and oil-film stiffness included (docs/physics.md §4.8).
 //
 // Per DOF i, Gershgorin-type sums of the linearised stiffness and damping rows,
 //   k_i = sum_j |K_ij|,  c_i = sum_j |C_ij|
@@ -10,14 +10,14 @@
 //   leapfrog, predicted velocity 3/2 v_{n-1/2} - 1/2 v_{n-3/2}:  dt < m/c
 //   RK4 |1 + z + z^2/2 + z^3/6 + z^4/24| <= 1:    dt < 2.785 m/c;  undamped dt < 2.828/omega
 //   DOPRI5 (R = sum_{k<=5} z^k/k! + z^6/600):     dt < 3.307 m/c;  undamped dt < 3.4/omega
-// with undamped central differences / leapfrog at dt < 2/omega (physics.md §4.8). The
+// with undamped central differences / leapfrog at dt < 2/omega (docs/physics.md §4.8). The
 // oil film of the rigid Adiletta rig is damping-dominated: the predicted-velocity leapfrog has
 // half the central-difference limit there (the old estimate used the central-difference
 // formula for the leapfrog too: at safety 0.5 it ran at its limit). The step is safety * min_i dt_i. Nonlinear
 // interactions enter at a design state:
 //   oil film   linearised (finite differences of the film force) at eps_design, worst of
 //              several directions; eps_design is the static eccentricity under an equal share
-//              of the weight (short-bearing load capacity, physics.md §1.4) plus a margin for
+//              of the weight (short-bearing load capacity, docs/physics.md §1.4) plus a margin for
 //              the orbit, at most kDesignFilmEccentricity (a fixed 0.9 made a lightly loaded
 //              multi-span rotor take 50 times too many steps: its film damping at 0.9 is that
 //              much larger than at its working eccentricity of ~0.55);
@@ -50,7 +50,7 @@ struct StepLimits {
 inline constexpr double kDesignFilmEccentricity = 0.9;
 // Margin added to the static eccentricity for the orbit around it.
 inline constexpr double kDesignOrbitMargin = 0.1;
-// Fewest steps that must resolve one impact (physics.md §4.3: leapfrog with t_c/20 -> e error
+// Fewest steps that must resolve one impact (docs/physics.md §4.3: leapfrog with t_c/20 -> e error
 // 0.4 %, t_c/50 -> 0.06 %).
 inline constexpr double kStepsPerImpact = 30.0;
 

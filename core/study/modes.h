@@ -26,7 +26,7 @@
 // Torsional problem: the free spin DOFs, K = torsion links (the shafts' GJ/L and the user's),
 //   M = polar inertias; a driven element follows the drive, so it is a clamped end (the drive
 //   is an infinite inertia); undamped.
-// Span reduction (core/model/shaft_reduction.h, physics.md §4.6): per shaft, its supports (bearing
+// Span reduction (core/model/shaft_reduction.h, docs/physics.md §4.6): per shaft, its supports (bearing
 //   journals, fixed and spring-supported stations, all taken as rigid pins) and its load
 //   points (every station that is not a support, and the node nearest mid-span of a span
 //   without one): support moments and reactions per unit load, flexibility F_ij, equivalent

@@ -13,4 +13,4 @@ add_executable(analysis_tests
   zero_one_test.cc
 )
 target_link_libraries(analysis_tests PRIVATE GTest::gtest_main rotordem_analysis rotordem_warnings)
-gtest_discover_tests(analysis_tests)
+gtest_discover_tests(analysis_tests PROPERTIES LABELS unit)

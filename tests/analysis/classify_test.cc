@@ -15,7 +15,7 @@ namespace {
 using testing::kGolden;
 using testing::kTwoPi;
 
-// A clean decision (physics.md rule met with all evidence) has confidence >= 0.9.
+// A clean decision (docs/physics.md rule met with all evidence) has confidence >= 0.9.
 constexpr double kCleanConfidence = 0.9;
 // The logistic map at r = 4 has lambda = ln 2 per iterate.
 constexpr double kLogisticLle = 0.6931471805599453;

@@ -14,12 +14,12 @@ namespace {
 using testing::kGolden;
 using testing::kTwoPi;
 
-// physics.md §5.2(b) quotes K ~ -0.01 for regular signals; |K| < 0.1 is half the regular
+// docs/physics.md §5.2(b) quotes K ~ -0.01 for regular signals; |K| < 0.1 is half the regular
 // threshold 0.2, so a regular signal drifting towards "undecided" fails.
 constexpr double kRegularBound = 0.1;
 // ... and K = 0.998 for logistic r = 3.97 and 4.0; 0.9 is clearly beyond the chaos threshold 0.8.
 constexpr double kChaoticBound = 0.9;
-// N = 2000 >= the recommended 1000 (physics.md §5.2(b)).
+// N = 2000 >= the recommended 1000 (docs/physics.md §5.2(b)).
 constexpr int kSamples = 2000;
 
 std::vector<double> column(const Eigen::MatrixXd& m, int j) {

@@ -255,7 +255,7 @@ void expect_reading_a(const std::string& stem) {
   }
   // 1 mm radial clearance between rotor and case: no rub in the validation runs.
   EXPECT_NEAR(element(s, "case").radius - rotor.radius, 1.0e-3, kExactTolerance);
-  // Dimensionless unbalance rho = m_u r_u / (M C) = 0.1701 (physics.md 1.6).
+  // Dimensionless unbalance rho = m_u r_u / (M C) = 0.1701 (docs/physics.md 1.6).
   const auto& u = s.unbalances.at(0);
   EXPECT_NEAR(u.mass * u.eccentricity / 16.69 / s.bearings[0].clearance / 0.1701, 1.0,
               kFourDigitTolerance);

@@ -36,7 +36,7 @@ core::Scene load_scene_file(const std::filesystem::path& path);
 std::shared_ptr<const core::Model> compile_scene(const core::Scene& s);
 
 // The Adiletta rig of api/examples/adiletta_rig.json with rigid bending links (the rig's rotor
-// is rigid; physics.md §1.6).
+// is rigid; docs/physics.md §1.6).
 core::Scene adiletta_rigid();
 // jeffcott_rub.json, optionally with gravity (intermittent rub at the bottom of the orbit).
 core::Scene jeffcott_rub(bool gravity);

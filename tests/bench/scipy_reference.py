@@ -23,7 +23,7 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-# Rig (physics.md §1.6, reading A; api/examples/adiletta_rig.json with rigid links).
+# Rig (docs/physics.md §1.6, reading A; api/examples/adiletta_rig.json with rigid links).
 M = 16.69           # [kg] rotor + journals, one rigid body
 R = 0.040           # [m] journal radius
 L = 0.016           # [m] bearing length

@@ -13,11 +13,16 @@ add_executable(core_tests
 )
 target_link_libraries(core_tests PRIVATE rotordem_core rotordem_test_scenes GTest::gtest_main
   rotordem_warnings)
-gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+# Labels (ctest -L unit runs the fast set): the Stress.* suite is `stress`, the rest `unit`. One
+# label per discovery: gtest_discover_tests (CMake 3.25) flattens list-valued properties.
+gtest_discover_tests(core_tests TEST_FILTER "-Stress.*" DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 300 LABELS unit)
+gtest_discover_tests(core_tests TEST_FILTER "Stress.*" DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 300 LABELS stress)
 
 # Its own binary: it replaces the global operator new to count allocations.
 add_executable(core_allocation_tests allocation_test.cc)
 target_compile_options(core_allocation_tests PRIVATE -Wno-mismatched-new-delete)
 target_link_libraries(core_allocation_tests PRIVATE rotordem_core rotordem_test_scenes
   GTest::gtest_main rotordem_warnings)
-gtest_discover_tests(core_allocation_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+gtest_discover_tests(core_allocation_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS unit)

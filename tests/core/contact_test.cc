@@ -17,18 +17,18 @@ using testing::compile_or_throw;
 using testing::disk;
 using testing::ring;
 
-// physics.md §4.2: steel spheres R = 10 mm at 1 m/s, m* = 16.441 g, R* = 5 mm.
+// docs/physics.md §4.2: steel spheres R = 10 mm at 1 m/s, m* = 16.441 g, R* = 5 mm.
 constexpr double kReducedMass = 0.016441;  // [kg]
 constexpr double kEffectiveRadius = 5e-3;  // [m]
 constexpr double kApproach = 1.0;          // [m/s]
 constexpr double kDeltaMax = 2.0441e-5;    // [m]
 constexpr double kForceMax = 1005.38;      // [N]
 constexpr double kDuration = 6.0164e-5;    // [s]
-// dt = t_c/400: leapfrog restitution error < 1e-4 (physics.md §4.3), duration from linearly
+// dt = t_c/400: leapfrog restitution error < 1e-4 (docs/physics.md §4.3), duration from linearly
 // interpolated crossings accurate to (dt/t_c)^2.
 constexpr double kDt = kDuration / 400.0;
 constexpr double kHertzTolerance = 2e-3;        // relative, peak force / penetration / duration
-constexpr double kRestitutionTolerance = 3e-3;  // absolute (physics.md scene C1)
+constexpr double kRestitutionTolerance = 3e-3;  // absolute (docs/physics.md scene C1)
 
 struct Impact {
   double duration, peak_force, peak_penetration, restitution;
@@ -99,7 +99,7 @@ TEST(HertzImpact, TsujiDampingGivesTheInputRestitution) {
 }
 
 TEST(HertzImpact, PaperDampingMissesTheInputRestitutionAsDerived) {
-  // Eq. (6) with K_n = F_n/S_n (eq. 2): e = 0.1413, 0.5396, 0.9101 (physics.md §4.3 table).
+  // Eq. (6) with K_n = F_n/S_n (eq. 2): e = 0.1413, 0.5396, 0.9101 (docs/physics.md §4.3 table).
   const double inputs[] = {0.1, 0.5, 0.9};
   const double achieved[] = {0.1413, 0.5396, 0.9101};
   for (int k = 0; k < 3; ++k) {
@@ -151,12 +151,12 @@ TEST(Coulomb, SpinningRotorPressedOnTheCaseSlidesAtTheFrictionLimit) {
   EXPECT_NEAR(angle, std::atan(kMu), kAngleTolerance);
 }
 
-// physics.md §4.4(d): a disk launched at v0 without spin on a flat (the bottom of a 1 km
+// docs/physics.md §4.4(d): a disk launched at v0 without spin on a flat (the bottom of a 1 km
 // ring) slides for v0/(3 mu g), then rolls at 2 v0/3 with the contact stuck.
 TEST(Coulomb, LaunchedDiskSlidesThenRollsAtTwoThirds) {
   constexpr double kMu = 0.3, kG = 9.81, kV0 = 1.0;
   constexpr double kRing = 1000.0;  // [m] bore: curvature effects ~ v0 t / R < 1e-3
-  constexpr double kVelocityTolerance = 5e-3;  // relative (physics.md scene F1: 0.5 %)
+  constexpr double kVelocityTolerance = 5e-3;  // relative (docs/physics.md scene F1: 0.5 %)
   constexpr double kSlipTimeTolerance = 2e-2;  // relative; stick onset within a few ms
   Scene s;
   s.gravity = {0.0, -kG};

@@ -1,4 +1,4 @@
-// Test 1 (linear Jeffcott rotor against its closed form, physics.md §4.1) and test 7
+// Test 1 (linear Jeffcott rotor against its closed form, docs/physics.md §4.1) and test 7
 // (undamped free vibration keeps its energy within a bound that shrinks with the step).
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Test 5: the oil-film force against the Capone table of physics.md §1.2 (to 1e-8), the
+// Test 5: the oil-film force against the Capone table of docs/physics.md §1.2 (to 1e-8), the
 // polar short-bearing models against §1.3, and the static equilibrium of a loaded journal
 // (eccentricity and attitude angle) against the closed form of §1.4.
 #include <gtest/gtest.h>
@@ -25,7 +25,7 @@ struct Row {
   double x, y, xp, yp, fx, fy;
 };
 
-// Capone's f(x, y, x', y') in units of sigma_F (physics.md §1.2), omega = 1.
+// Capone's f(x, y, x', y') in units of sigma_F (docs/physics.md §1.2), omega = 1.
 TEST(OilFilm, CaponeForceTable) {
   const Row rows[] = {
       {0.5, 0, 0, 0, -1.77777778, 2.41839915},     {0, -0.5, 0, 0, 2.41839915, 1.77777778},
@@ -78,7 +78,7 @@ Bearing unit_bearing(BearingModel model) {
 }
 
 TEST(OilFilm, PolarModelsAgainstThePublishedComparison) {
-  // physics.md §1.3 table: journal on +x, omega = 1, values in units mu omega R L^3 / C^2.
+  // docs/physics.md §1.3 table: journal on +x, omega = 1, values in units mu omega R L^3 / C^2.
   struct P {
     double eps, epsdot, phidot, cap_r, cap_t, arc_r, arc_t;
   };
@@ -111,7 +111,7 @@ TEST(OilFilm, ClockwiseRotationIsTheMirrorImage) {
   EXPECT_NEAR(cw.fy, -ccw.fy, 1e-12 * std::fabs(ccw.fy));
 }
 
-// Phi(eps) = W / sigma_F of the static journal (physics.md §1.4).
+// Phi(eps) = W / sigma_F of the static journal (docs/physics.md §1.4).
 double load_number(double eps) {
   const double one = 1 - eps * eps;
   return eps * std::sqrt(16 * eps * eps + kPi * kPi * one) / (one * one);

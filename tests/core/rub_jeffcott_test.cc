@@ -1,4 +1,4 @@
-// Test 6: rub-impact Jeffcott rotor with the linear contact law (scene R1 of physics.md §6):
+// Test 6: rub-impact Jeffcott rotor with the linear contact law (scene R1 of docs/physics.md §6):
 // rub onset speed and full-annular-rub radius against the closed forms of §3.2.
 #include <gtest/gtest.h>
 
@@ -23,7 +23,7 @@ constexpr double kXi = 0.1, kBeta = 20.0, kRho = 0.4;
 // Leapfrog at 2048 steps/revolution: contact frequency sqrt((k + k_r)/m) dt < 0.015, radius
 // error ~ (omega dt)^2 / 24 < 1e-5.
 constexpr int kStepsPerRev = 2048;
-constexpr double kRadiusTolerance = 2e-4;  // in units of delta (physics.md scene R1)
+constexpr double kRadiusTolerance = 2e-4;  // in units of delta (docs/physics.md scene R1)
 
 Scene rub_scene() {
   Scene s = jeffcott(kM, kK, kC, kE * kM);
@@ -107,7 +107,7 @@ TEST_P(FullAnnularRub, RadiusMatchesTheClosedForm) {
   }
 }
 
-// physics.md §3.2(b): A = 1.00366 (0.90), 1.01616 (1.00), 1.03030 (1.10).
+// docs/physics.md §3.2(b): A = 1.00366 (0.90), 1.01616 (1.00), 1.03030 (1.10).
 INSTANTIATE_TEST_SUITE_P(R1, FullAnnularRub, ::testing::Values(0.90, 1.00, 1.10));
 
 TEST(RubJeffcott, ClosedFormRadiiMatchTheReference) {

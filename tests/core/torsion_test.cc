@@ -1,5 +1,5 @@
 // Test 4: two inertias on a torsion spring oscillate at sqrt(K_G (I1 + I2)/(I1 I2))
-// (physics.md §4.5, scene T1).
+// (docs/physics.md §4.5, scene T1).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,5 +1,5 @@
 # shaft_tests: the continuous-shaft bending operator, the span reduction and the linear modes
-# against closed forms (physics.md §4.6, §4.7) and an independent FE model; multi-span shafts
+# against closed forms (docs/physics.md §4.6, §4.7) and an independent FE model; multi-span shafts
 # through compiled scenes (core/model/compile.cc) and core/study/modes (README.md in this directory).
 add_executable(shaft_tests
   multispan_compile_test.cc
@@ -15,4 +15,4 @@ add_executable(shaft_tests
 )
 target_link_libraries(shaft_tests PRIVATE GTest::gtest_main rotordem_core rotordem_warnings)
 include(GoogleTest)
-gtest_discover_tests(shaft_tests)
+gtest_discover_tests(shaft_tests PROPERTIES LABELS unit)

@@ -1,5 +1,5 @@
 // Bending natural frequencies of multi-span shafts through compiled scenes and core/study/modes:
-// uniform 2- and 3-span beams on rigid supports converge to the continuous beam (physics.md
+// uniform 2- and 3-span beams on rigid supports converge to the continuous beam (docs/physics.md
 // §4.7) as the DEM nodes grow; the one-mass-per-span versions are exact; oil-film journals at
 // rest are pins; spring supports match the FE model with the same springs and masses.
 #include <cmath>
@@ -35,7 +35,7 @@ constexpr double kFeError = 1e-5;
 // Two discretely identical systems (pins by fixed stations vs pinned journals; DEM vs the
 // FE model condensed onto the same nodes): rounding of dense eigensolvers.
 constexpr double kSameSystem = 1e-9;
-// Printed constants of physics.md (5-6 digits).
+// Printed constants of docs/physics.md (5-6 digits).
 constexpr double kPrintedDigit = 1e-5;
 
 // tan x = tanh x (clamped-pinned span: the second mode of two equal spans), by Newton.
@@ -75,7 +75,7 @@ Lambdas lambdas(MultispanSpec spec, double l_ref, int count) {
 struct Case {
   std::string name;
   std::vector<double> spans;  // in units of L
-  std::vector<double> lambda; // references (physics.md §4.7)
+  std::vector<double> lambda; // references (docs/physics.md §4.7)
 };
 
 TEST(MultispanModes, UniformBeamsOnRigidSupportsConverge) {

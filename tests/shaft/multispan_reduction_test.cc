@@ -1,7 +1,7 @@
 // The paper's span reduction as `rotordem modes` reports it for a compiled shaft (support
 // moments, reactions, flexibility, equivalent stiffness 1/F_ii, equivalent-load coefficients
 // F_ij/F_ii) against the FE model condensed onto the same nodes (fe_beam.h), against the
-// runtime operator's statics and against the printed values of physics.md §4.6.
+// runtime operator's statics and against the printed values of docs/physics.md §4.6.
 #include <cmath>
 #include <vector>
 
@@ -18,7 +18,7 @@ namespace {
 // Three independent exact computations (Mohr integrals, Hermite FE, the three-moment
 // operator) on <= 60 nodes: they agree to the rounding of dense solves (condition ~ 1e7).
 constexpr double kExact = 1e-9;
-// physics.md prints k_eq to 5 significant digits.
+// docs/physics.md prints k_eq to 5 significant digits.
 constexpr double kPrinted = 1e-4;
 
 // A stepped 3-span shaft with an overhang on each side and disks in two of the spans.

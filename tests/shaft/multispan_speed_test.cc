@@ -1,5 +1,5 @@
 // `rotordem modes --rpm`: the static equilibrium of journals floating on their films and the
-// linearised film coefficients, against the short-bearing closed forms of physics.md §1.4
+// linearised film coefficients, against the short-bearing closed forms of docs/physics.md §1.4
 // (load capacity, attitude angle, oil-whirl threshold of the balanced rigid rotor).
 #include <cmath>
 #include <cstdio>
@@ -17,7 +17,7 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 // The equilibrium is solved to 1e-11 of the load: eccentricity and attitude follow to ~1e-9.
 constexpr double kEquilibrium = 1e-8;
-// physics.md §1.4 prints the threshold speed to 5 digits (2.6058: +-2e-5 relative) and the
+// docs/physics.md §1.4 prints the threshold speed to 5 digits (2.6058: +-2e-5 relative) and the
 // whirl ratio to 4 (0.5194); at the printed speed the critical mode's damping ratio is within
 // (2e-5 relative speed) x (d zeta / d log omega ~ 5) ~ 1e-4 of zero.
 constexpr double kThresholdDamping = 2e-4;
@@ -91,7 +91,7 @@ TEST(ModesAtSpeed, EquilibriumMatchesShortBearingClosedForm) {
   EXPECT_GT(b.damping(1, 1), 0.0);
 }
 
-// physics.md §1.4: at eps0 = 0.3 the balanced rigid rotor is at its whirl threshold for
+// docs/physics.md §1.4: at eps0 = 0.3 the balanced rigid rotor is at its whirl threshold for
 // omega sqrt(C/g) = 2.6058, whirling at 0.5194 of the speed, with sigma_F/W = 0.8551 there.
 TEST(ModesAtSpeed, OilWhirlThresholdOfTheRigidRotor) {
   const double omega = 2.6058 * std::sqrt(kGravity / kClearance);

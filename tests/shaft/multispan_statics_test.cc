@@ -1,6 +1,6 @@
 // Statics of 2- and 3-span continuous shafts through compiled scenes (ShaftDesc -> compile()
 // -> Model -> core::lateral_statics): deflections at the loads, support reactions and
-// support moments against the closed-form three-moment solution (physics.md §4.6, written
+// support moments against the closed-form three-moment solution (docs/physics.md §4.6, written
 // out independently in shaft_test_util.h) and, for elastic supports, against the FE model.
 #include <cmath>
 #include <vector>
@@ -18,7 +18,7 @@ namespace {
 // The compiled operator is the exact condensation; only rounding of a dense solve on <= 60
 // nodes (stiffness condition ~ 1e7) separates it from the closed forms.
 constexpr double kExact = 1e-9;
-// physics.md prints the 3-span reactions and unequal-span flexibilities to 3-4 digits.
+// docs/physics.md prints the 3-span reactions and unequal-span flexibilities to 3-4 digits.
 constexpr double kPrinted = 5e-4;
 
 constexpr double kD = 0.04;   // [m] shaft diameter
@@ -28,7 +28,7 @@ const double kEI = kE * second_moment(kD);
 struct Statics {
   std::vector<double> load_deflection;  // along the load, at each load
   std::vector<double> reaction;         // opposing the load positive, at each support
-  std::vector<double> sagging_moment;   // at each support (physics.md's sign)
+  std::vector<double> sagging_moment;   // at each support (docs/physics.md's sign)
 };
 
 // Loads p_j (along +y) at the load stations of a compiled multispan scene.
@@ -105,7 +105,7 @@ TEST_P(AllSupportKinds, TwoEqualSpansMidSpanLoads) {
   spec.supports = GetParam();
   spec.loads = {0.5 * l, 1.5 * l};
   if (GetParam() == Supports::spring) GTEST_SKIP() << "elastic supports: see ElasticSupports";
-  // physics.md §4.6: deflections L^3/(1536 EI) [[23, -9], [-9, 23]] P, M_1 = -3 (P1 + P2) L/32.
+  // docs/physics.md §4.6: deflections L^3/(1536 EI) [[23, -9], [-9, 23]] P, M_1 = -3 (P1 + P2) L/32.
   const double unit = l * l * l / (1536.0 * kEI);
   for (const std::vector<double>& p :
        std::vector<std::vector<double>>{{1, 0}, {0, 1}, {1, 1}, {2, -0.5}}) {
@@ -136,7 +136,7 @@ TEST(MultispanStatics, ThreeEqualSpans) {
   spec.spans = {l, l, l};
   spec.diameters = {kD, kD, kD};
   spec.loads = {0.5 * l, 1.5 * l, 2.5 * l};
-  // physics.md §4.6: unit load in span 1: reactions (0.400, 0.725, -0.150, 0.025),
+  // docs/physics.md §4.6: unit load in span 1: reactions (0.400, 0.725, -0.150, 0.025),
   // M_1 = -0.1 PL, M_2 = 0.025 PL; in the middle span (-0.075, 0.575, 0.575, -0.075).
   const Statics outer = solve(spec, {1, 0, 0});
   const std::vector<double> r_outer{0.400, 0.725, -0.150, 0.025};
@@ -162,7 +162,7 @@ TEST(MultispanStatics, TwoUnequalSpans) {
   spec.diameters = {kD, kD};
   spec.divisions = 6;
   spec.loads = {0.5 * l, l + 0.75 * l};
-  // physics.md §4.6: F = L^3/(1536 EI) [[24.8, -16.2], [-16.2, 71.55]],
+  // docs/physics.md §4.6: F = L^3/(1536 EI) [[24.8, -16.2], [-16.2, 71.55]],
   // M_1 = -0.075 P1 L - 0.16875 P2 L.
   const double unit = l * l * l / (1536.0 * kEI);
   const Statics one = solve(spec, {1, 0}), two = solve(spec, {0, 1});

@@ -201,7 +201,7 @@ TEST(ShaftReduction, MatchesRuntimeOperatorOnRigidSupports) {
   }
 }
 
-// Equivalent stiffness printed by physics.md to 5 significant digits (EI/L^3 units).
+// Equivalent stiffness printed by docs/physics.md to 5 significant digits (EI/L^3 units).
 constexpr double kPrinted = 5e-4;
 // Algebraic identities of the reduction; rounding only.
 constexpr double kIdentity = 1e-12;

@@ -1,5 +1,5 @@
 // Natural frequencies: lumped-mass shafts (ShaftBeam + modes_linear) converge to the continuous
-// multi-span beam of physics.md §4.7; the one-mass-per-span lumped versions are exact.
+// multi-span beam of docs/physics.md §4.7; the one-mass-per-span lumped versions are exact.
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -98,7 +98,7 @@ std::vector<double> lumped_lambdas(const ConvergenceCase& c, int n, double l, do
 
 TEST(ShaftModes, LumpedShaftConvergesToContinuousBeam) {
   const double tt1 = tan_tanh_root(3.9266), tt2 = tan_tanh_root(7.0686);
-  ASSERT_NEAR(tt1, 3.92660, 5e-6);  // physics.md §4.7's printed values
+  ASSERT_NEAR(tt1, 3.92660, 5e-6);  // docs/physics.md §4.7's printed values
   ASSERT_NEAR(tt2, 7.06858, 5e-6);
   ASSERT_NEAR(free_free_root(4.73), 4.73004, 5e-6);  // cos x cosh x = 1, textbook value
   // All ends pinned: the lumped (trapezoidal) mass integrates G(x, s) phi(s) with both

@@ -1,5 +1,5 @@
 // Statics of continuous beams through the runtime operator (ShaftBeam on rigid supports,
-// partitioned K) against the closed-form three-moment solutions of physics.md §4.6.
+// partitioned K) against the closed-form three-moment solutions of docs/physics.md §4.6.
 #include <algorithm>
 #include <cmath>
 #include <ostream>
@@ -16,20 +16,20 @@ namespace {
 // The operator is the exact condensation; only rounding of a dense solve on <= 40 nodes
 // (condition ~ 1e6) separates it from the closed forms.
 constexpr double kExact = 1e-10;
-// physics.md prints the 3-span and unequal-span coefficients to 3-5 significant digits.
+// docs/physics.md prints the 3-span and unequal-span coefficients to 3-5 significant digits.
 constexpr double kPrinted = 5e-4;
 
 constexpr double kL = 1.3;     // [m] span length (arbitrary, not 1, to catch L-scaling slips)
 constexpr double kEI = 2.7e3;  // [N m^2]
 
-// Loads at the mid-spans of `mesh`, in physics.md's direction (along +w).
+// Loads at the mid-spans of `mesh`, in docs/physics.md's direction (along +w).
 Eigen::VectorXd midspan_loads(const Mesh& mesh, const std::vector<double>& p) {
   Eigen::VectorXd f = Eigen::VectorXd::Zero(static_cast<int>(mesh.z.size()));
   for (std::size_t i = 0; i < p.size(); ++i) f[mesh.midspans[i]] = p[i];
   return f;
 }
 
-// Sagging-positive moment and load-opposing reaction, as physics.md prints them, from the
+// Sagging-positive moment and load-opposing reaction, as docs/physics.md prints them, from the
 // operator's EI w'' and support forces along +w.
 double sagging(const OperatorStatics& s, int node) { return -s.moments[node]; }
 double reaction(const OperatorStatics& s, int node) { return -s.forces[node]; }

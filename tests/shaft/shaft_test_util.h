@@ -1,5 +1,5 @@
 // Shared fixtures for the shaft tests: meshes of continuous beams, the runtime operator on
-// rigid supports (partitioned K), and the classical three-moment solution (physics.md §4.6)
+// rigid supports (partitioned K), and the classical three-moment solution (docs/physics.md §4.6)
 // written out independently of core/.
 #pragma once
 
@@ -100,7 +100,7 @@ inline OperatorStatics operator_statics(const core::ShaftBeam& beam,
   return out;
 }
 
-// Classical continuous beam (physics.md §4.6): pinned supports 0..N, span i of length L_i and
+// Classical continuous beam (docs/physics.md §4.6): pinned supports 0..N, span i of length L_i and
 // uniform EI_i, point loads anywhere. Sagging-positive moments, reactions opposing the load
 // positive, deflections positive along the load.
 struct PointLoad {

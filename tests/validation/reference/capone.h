@@ -13,7 +13,7 @@
 //   F     = sigma_F f                                                   force on the journal [N]
 //
 // References: G. Capone, La Meccanica Italiana 199 (1986) 37-46; L'Energia Elettrica 68(3)
-// (1991); /work/shared/reference/physics.md section 1.2. CCW rotation (omega > 0), journal centre
+// (1991); docs/physics.md section 1.2. CCW rotation (omega > 0), journal centre
 // relative to the bearing centre; valid inside the clearance circle (q > 0).
 //
 // This file is part of the validation reference model and shares no code with core/.

@@ -1,4 +1,4 @@
-// Capone pi-film force against the published/derived oracles of physics.md sections 1.1-1.3.
+// Capone pi-film force against the published/derived oracles of docs/physics.md sections 1.1-1.3.
 #include "reference/capone.h"
 
 #include <gtest/gtest.h>
@@ -11,9 +11,9 @@ namespace rotordem::reference {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-// physics.md 1.2 table is printed with 8 decimals: half a unit of the last digit.
+// docs/physics.md 1.2 table is printed with 8 decimals: half a unit of the last digit.
 constexpr double kTableRounding = 0.5e-8;
-// Requested agreement with the table beyond its rounding (physics.md: 1e-8 relative).
+// Requested agreement with the table beyond its rounding (docs/physics.md: 1e-8 relative).
 constexpr double kTableRelTol = 1e-8;
 // Closed forms of pure rotation are algebraically identical to Capone there: round-off only.
 constexpr double kClosedFormRelTol = 1e-12;
@@ -27,7 +27,7 @@ struct TableRow {
   double x, y, xp, yp, fx, fy;
 };
 
-// physics.md section 1.2, "Reference values for unit tests".
+// docs/physics.md section 1.2, "Reference values for unit tests".
 constexpr TableRow kCaponeTable[] = {
     {0.5, 0.0, 0.0, 0.0, -1.77777778, 2.41839915},
     {0.0, -0.5, 0.0, 0.0, 2.41839915, 1.77777778},
@@ -112,7 +112,7 @@ TEST(CaponeForce, EqualsDirectQuadratureOfThePiFilm) {
   }
 }
 
-// physics.md section 1.3 table, Capone column: journal on +x, F in units mu omega R L^3 / C^2
+// docs/physics.md section 1.3 table, Capone column: journal on +x, F in units mu omega R L^3 / C^2
 // (= 4 sigma_F), with x' = epsdot/omega and y' = eps phidot/omega.
 struct PolarRow {
   double eps, eps_rate, phi_rate, f_r, f_t, rounding;

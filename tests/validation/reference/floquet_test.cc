@@ -27,7 +27,7 @@ constexpr double kStepsConvergenceRelTol = 5e-4;
 constexpr double kCrossingMultiplierTol = 1e-6;
 // "Just below/above" the crossing [rpm]; dmu/dn ~ 1e-3 per rpm there, well above kNewtonTol.
 constexpr double kNeighbourRpm = 1.0;
-// physics.md section 2: the paper's 3980 rpm is a loose (+-10 %) plausibility target only.
+// docs/physics.md section 2: the paper's 3980 rpm is a loose (+-10 %) plausibility target only.
 constexpr double kPaperPeriodDoublingRpm = 3980.0;
 constexpr double kPlausibilityRelTol = 0.10;
 // [COMP] regression values of this model (REFERENCE.md); a change means the model changed.

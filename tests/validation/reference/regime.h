@@ -1,4 +1,4 @@
-// Long-run regime of the unbalanced rigid rotor at one speed (physics.md section 5): plain RK4
+// Long-run regime of the unbalanced rigid rotor at one speed (docs/physics.md section 5): plain RK4
 // from the static equilibrium plus a small kick, a transient, then once-per-revolution Poincare
 // samples at a fixed unbalance phase (tau = 0 mod 2 pi). Period-n: smallest n <= max_period with
 // max_k |P_{k+n} - P_k|_inf < period_tolerance. Otherwise a crude split into quasi-periodic and
@@ -27,7 +27,7 @@ struct RegimeOptions {
   double distinct_tolerance = 1e-4;  // Poincare points closer than this count as one
 };
 
-// Thresholds of the decision rule (physics.md section 5.2 d), per revolution.
+// Thresholds of the decision rule (docs/physics.md section 5.2 d), per revolution.
 inline constexpr double kChaosLyapunovPerRev = 1e-2;          // chaos observed at 0.05-0.45/rev
 inline constexpr double kQuasiPeriodicLyapunovPerRev = 3e-3;  // QP: |lambda| within noise of 0
 

@@ -1,5 +1,5 @@
 // Rigid symmetric rotor in cylindrical whirl on two Capone pi-film short bearings (the Adiletta
-// rig, physics.md sections 1.4 and 1.6). Independent reference model: shares no code with core/.
+// rig, docs/physics.md sections 1.4 and 1.6). Independent reference model: shares no code with core/.
 //
 // Each journal carries half the rotor mass m_b = M/2 and sees half the unbalance force:
 //   m_b Xdd = F_x + m_b e omega^2 cos(omega t)
@@ -26,7 +26,7 @@ using Multipliers = Eigen::Vector4cd;
 
 inline constexpr double kStandardGravity = 9.81;  // [m/s^2], the value the rig data use
 
-// Physical rig data; the defaults are reading A of the Adiletta rig (physics.md section 1.6).
+// Physical rig data; the defaults are reading A of the Adiletta rig (docs/physics.md section 1.6).
 struct RigParameters {
   double rotor_mass = 16.69;          // M [kg]
   double journal_radius = 0.040;      // R [m] (reading A: D = 80 mm is the journal diameter)
@@ -117,7 +117,7 @@ struct HopfThreshold {
 HopfThreshold balanced_hopf_threshold(const RigParameters& rig, double lo_rpm = 100.0,
                                       double hi_rpm = 100000.0);
 
-// Dimensionless form (physics.md section 1.4 table): for a static eccentricity eps0 the balanced
+// Dimensionless form (docs/physics.md section 1.4 table): for a static eccentricity eps0 the balanced
 // rotor is x'' = (1/(Phi(eps0) omegabar^2)) f + gravity; returns the threshold omegabar, or +inf
 // when the equilibrium is stable for every omegabar up to omega_bar_max.
 double threshold_omega_bar(double eps0, double* whirl_ratio = nullptr,

@@ -1,4 +1,4 @@
-// Rig constants, static equilibrium and balanced-rotor linear stability against physics.md
+// Rig constants, static equilibrium and balanced-rotor linear stability against docs/physics.md
 // sections 1.4 and 1.6 (closed forms and tables) and scene S1.
 #include "reference/rigid_rotor.h"
 
