@@ -12,7 +12,12 @@ add_library(rotordem_core STATIC
   model/shaft_beam.cc
   model/shaft_reduction.cc
   model/workspace.cc
+  forces/bending.cc
   forces/dynamics.cc
+  forces/hertz_contact.cc
+  forces/oil_film.cc
+  forces/torsion.cc
+  forces/unbalance.cc
   run/adaptive_step.cc
   run/fixed_step.cc
   run/integrators/dopri5.cc

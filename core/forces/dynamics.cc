@@ -1,5 +1,6 @@
 #include "core/forces/dynamics.h"
 
+#include <cassert>
 #include <cmath>
 
 #include "core/forces/bending.h"
@@ -110,6 +111,10 @@ double spin_rate(const Model& m, const Workspace& ws, int e, double t, const Eig
 void evaluate_forces(const Model& m, double t, const Eigen::VectorXd& q, const Eigen::VectorXd& v,
                      const std::vector<ContactHistory>& committed, double slip_dt, Workspace& ws,
                      Eigen::VectorXd& f) {
+  // The workspace is sized by this model and the state belongs to it (Workspace(const Model&)).
+  assert(q.size() == m.num_dof && v.size() == m.num_dof);
+  assert(committed.size() == m.contacts.size() && ws.contact_eval.size() == m.contacts.size());
+  assert(ws.film_eval.size() == m.bearings.size());
   ++ws.force_evaluations;
   ws.drive_torque = 0.0;
   f = m.gravity_force;  // gravity (core/forces/gravity.h), precomputed per DOF

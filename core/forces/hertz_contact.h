@@ -64,32 +64,50 @@ inline double coulomb_cap(double f_t, double cap, ContactPhase* phase) {
 
 // Elastic normal force and its tangent stiffness dF_e/dS for penetration s > 0.
 inline void normal_spring(const ContactPair& c, double s, double* force, double* stiffness) {
-  if (c.law == NormalLaw::linear) {
-    *force = c.linear_k * s;
-    *stiffness = c.linear_k;
-    return;
+  switch (c.law) {
+    case NormalLaw::linear:
+      *force = c.linear_k * s;
+      *stiffness = c.linear_k;
+      return;
+    case NormalLaw::hertz: {
+      const double root = std::sqrt(s);
+      *force = c.hertz_k * s * root;
+      *stiffness = 1.5 * c.hertz_k * root;
+      return;
+    }
   }
-  const double root = std::sqrt(s);
-  *force = c.hertz_k * s * root;
-  *stiffness = 1.5 * c.hertz_k * root;
 }
 
 // Normal dashpot coefficient C [N s/m] at penetration s > 0 (see the header comment).
 inline double normal_damping(const ContactPair& c, double s) {
   if (c.zeta == 0.0) return 0.0;
-  if (c.law == NormalLaw::linear) return 2.0 * c.zeta * std::sqrt(c.linear_k * c.effective_mass);
-  const double root = std::sqrt(s);
-  if (c.damping == ContactDamping::tsuji) {
-    constexpr double kSqrtFiveSixths = 0.91287092917527690;  // sqrt(5/6)
-    return 2.0 * kSqrtFiveSixths * c.zeta * std::sqrt(c.effective_mass * 1.5 * c.hertz_k * root);
+  switch (c.law) {
+    case NormalLaw::linear:
+      return 2.0 * c.zeta * std::sqrt(c.linear_k * c.effective_mass);
+    case NormalLaw::hertz:
+      break;
   }
-  return 2.0 * c.zeta * std::sqrt(c.hertz_k * root * c.effective_mass);  // paper: K_n = F/S
+  const double root = std::sqrt(s);
+  switch (c.damping) {
+    case ContactDamping::tsuji: {
+      constexpr double kSqrtFiveSixths = 0.91287092917527690;  // sqrt(5/6)
+      return 2.0 * kSqrtFiveSixths * c.zeta * std::sqrt(c.effective_mass * 1.5 * c.hertz_k * root);
+    }
+    case ContactDamping::paper:  // K_n = F/S
+      return 2.0 * c.zeta * std::sqrt(c.hertz_k * root * c.effective_mass);
+  }
+  return 0.0;  // unreachable: every damping model returns above
 }
 
 // Tangential spring stiffness K_s [N/m] at penetration s > 0.
 inline double tangential_stiffness(const ContactPair& c, double s) {
-  if (c.law == NormalLaw::linear) return c.linear_ks;
-  return c.shear_factor * std::sqrt(c.effective_radius * s);
+  switch (c.law) {
+    case NormalLaw::linear:
+      return c.linear_ks;
+    case NormalLaw::hertz:
+      return c.shear_factor * std::sqrt(c.effective_radius * s);
+  }
+  return 0.0;  // unreachable: every law returns above
 }
 
 // Evaluates one contact pair. d = c_i - c_o and dv = v_i - v_o (centre position and velocity
@@ -148,8 +166,13 @@ inline bool evaluate_contact(const ContactPair& c, double dx, double dy, double 
 // Elastic energy stored in the normal spring at penetration s [J].
 inline double contact_energy(const ContactPair& c, double s) {
   if (s <= 0.0) return 0.0;
-  if (c.law == NormalLaw::linear) return 0.5 * c.linear_k * s * s;
-  return 0.4 * c.hertz_k * s * s * std::sqrt(s);
+  switch (c.law) {
+    case NormalLaw::linear:
+      return 0.5 * c.linear_k * s * s;
+    case NormalLaw::hertz:
+      return 0.4 * c.hertz_k * s * s * std::sqrt(s);
+  }
+  return 0.0;  // unreachable: every law returns above
 }
 
 }  // namespace rotordem::core

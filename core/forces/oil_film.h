@@ -6,7 +6,7 @@
 // x = X/C, y = Y/C, eps = sqrt(x^2 + y^2) < 1.
 //
 // Model `capone` (default; used by Adiletta et al. 1997 Part I): the pi-film short bearing
-// (half-Sommerfeld cavitation) in Capone's closed form, physics.md §1.2. It is written here
+// (half-Sommerfeld cavitation) in Capone's closed form, docs/physics.md §1.2. It is written here
 // in "dimensional rates" so that omega = 0 (pure squeeze, or a rotor at rest) and omega < 0
 // (clockwise) need no special case and no division by omega:
 //   u_x = omega x - 2 Ydot/C,  u_y = omega y + 2 Xdot/C           [1/s]   (= omega (x - 2y'), ...)
@@ -21,7 +21,7 @@
 // omega; this is the exact integral of the pi-film pressure (checked against quadrature).
 //
 // Models `ocvirk_pi` (fixed-arc pi film) and `full_film` (2-pi Sommerfeld short bearing),
-// physics.md §1.3 (a), (b), are kept as cross-checks; with eps, phi the polar position and
+// docs/physics.md §1.3 (a), (b), are kept as cross-checks; with eps, phi the polar position and
 // K = mu R L^3 / C^2:
 //   ocvirk_pi  F_r = -K [eps^2 (omega - 2 phidot)/(1-eps^2)^2 + pi epsdot (1+2eps^2)/(2 (1-eps^2)^2.5)]
 //              F_t =  K [pi eps (omega - 2 phidot)/(4 (1-eps^2)^1.5) + 2 eps epsdot/(1-eps^2)^2]
@@ -40,6 +40,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <numbers>
 
@@ -101,13 +102,19 @@ inline void polar_film_force(const Bearing& b, double x, double y, double xd, do
   const double wedge = omega - 2.0 * phi_dot;
   constexpr double kPi = std::numbers::pi;
   double f_r = 0.0, f_t = 0.0;
-  if (b.model == BearingModel::ocvirk_pi) {
-    f_r = -k * (eps * eps * wedge / (one * one) +
-                kPi * eps_dot * (1.0 + 2.0 * eps * eps) / (2.0 * std::pow(one, 2.5)));
-    f_t = k * (kPi * eps * wedge / (4.0 * std::pow(one, 1.5)) + 2.0 * eps * eps_dot / (one * one));
-  } else {
-    f_r = -k * kPi * eps_dot * (1.0 + 2.0 * eps * eps) / std::pow(one, 2.5);
-    f_t = k * kPi * eps * wedge / (2.0 * std::pow(one, 1.5));
+  switch (b.model) {
+    case BearingModel::ocvirk_pi:
+      f_r = -k * (eps * eps * wedge / (one * one) +
+                  kPi * eps_dot * (1.0 + 2.0 * eps * eps) / (2.0 * std::pow(one, 2.5)));
+      f_t = k * (kPi * eps * wedge / (4.0 * std::pow(one, 1.5)) + 2.0 * eps * eps_dot / (one * one));
+      break;
+    case BearingModel::full_film:
+      f_r = -k * kPi * eps_dot * (1.0 + 2.0 * eps * eps) / std::pow(one, 2.5);
+      f_t = k * kPi * eps * wedge / (2.0 * std::pow(one, 1.5));
+      break;
+    case BearingModel::capone:
+      assert(false && "capone has its own closed form (capone_force)");
+      break;
   }
   *fx = f_r * er_x + f_t * et_x;
   *fy = f_r * er_y + f_t * et_y;
@@ -131,20 +138,58 @@ inline FilmEval evaluate_film(const Bearing& b, double dx, double dy, double dvx
   const double omega = w_journal + w_housing;
   const double xd = dvx * inv_c, yd = dvy * inv_c;  // [1/s]
   double inv_root = 0.0;  // 1/sqrt(1 - eps_eval^2), eps_eval = min(eps, eps_max)
-  if (b.model == BearingModel::capone) {
-    double wfx = 0.0, wfy = 0.0;
-    inv_root = capone_force(x, y, omega * x - 2.0 * yd, omega * y + 2.0 * xd, &wfx, &wfy);
-    out.fx = b.force_factor * wfx;
-    out.fy = b.force_factor * wfy;
-  } else {
-    polar_film_force(b, x, y, xd, yd, omega, &out.fx, &out.fy);
-    const double eps_eval = std::min(eps, b.eps_max);
-    inv_root = 1.0 / std::sqrt(1.0 - eps_eval * eps_eval);
+  switch (b.model) {
+    case BearingModel::capone: {
+      double wfx = 0.0, wfy = 0.0;
+      inv_root = capone_force(x, y, omega * x - 2.0 * yd, omega * y + 2.0 * xd, &wfx, &wfy);
+      out.fx = b.force_factor * wfx;
+      out.fy = b.force_factor * wfy;
+      break;
+    }
+    case BearingModel::ocvirk_pi:
+    case BearingModel::full_film: {
+      polar_film_force(b, x, y, xd, yd, omega, &out.fx, &out.fy);
+      const double eps_eval = std::min(eps, b.eps_max);
+      inv_root = 1.0 / std::sqrt(1.0 - eps_eval * eps_eval);
+      break;
+    }
   }
   const double couette = -b.couette_factor * (w_journal - w_housing) * inv_root;
   const double ex_f = dx * out.fy - dy * out.fx;  // (e x F)_z
   out.torque_journal = couette - 0.5 * ex_f;
   out.torque_housing = -out.torque_journal - ex_f;
+  return out;
+}
+
+// Linear stiffness and damping of the film at journal offset (dx, dy) [m] from the housing,
+// the journal at rest relative to it: k = -dF/d(dx, dy) [N/m], c = -dF/d(dvx, dvy) [N s/m], by
+// central differences with steps kFilmDifference C (positions) and kFilmDifference C
+// velocity_scale (velocities; velocity_scale ~ max(|omega|, 1) [1/s]). k[r][c]: force component
+// r per unit motion along c. Shared by the stability estimate (core/run/stability.cc) and the
+// linearisation of `modes` (core/study/modes.cc).
+struct FilmCoefficients {
+  double k[2][2] = {{0.0, 0.0}, {0.0, 0.0}};
+  double c[2][2] = {{0.0, 0.0}, {0.0, 0.0}};
+};
+inline constexpr double kFilmDifference = 1e-6;  // relative step: well inside the clearance,
+                                                 // far above round-off of the force
+inline FilmCoefficients film_coefficients(const Bearing& b, double dx, double dy, double w_journal,
+                                          double w_housing, double velocity_scale) {
+  FilmCoefficients out;
+  const double hx = kFilmDifference * b.clearance;
+  const double hv = hx * velocity_scale;
+  for (int j = 0; j < 2; ++j) {
+    const double px = j == 0 ? hx : 0.0, py = j == 0 ? 0.0 : hx;
+    const FilmEval p = evaluate_film(b, dx + px, dy + py, 0, 0, w_journal, w_housing);
+    const FilmEval n = evaluate_film(b, dx - px, dy - py, 0, 0, w_journal, w_housing);
+    const double vx = j == 0 ? hv : 0.0, vy = j == 0 ? 0.0 : hv;
+    const FilmEval pv = evaluate_film(b, dx, dy, vx, vy, w_journal, w_housing);
+    const FilmEval nv = evaluate_film(b, dx, dy, -vx, -vy, w_journal, w_housing);
+    out.k[0][j] = -(p.fx - n.fx) / (2 * hx);
+    out.k[1][j] = -(p.fy - n.fy) / (2 * hx);
+    out.c[0][j] = -(pv.fx - nv.fx) / (2 * hv);
+    out.c[1][j] = -(pv.fy - nv.fy) / (2 * hv);
+  }
   return out;
 }
 

@@ -2,9 +2,12 @@
 //
 // Order: expand continuous shafts into beam nodes (extra elements, lumped shaft mass, torsion
 // links), index names, lay out the DOFs, then compile each interaction with its derived
-// constants. Every check appends to the error list and compilation continues, so that a user
+// constants: each interaction kind's compile step lives in its module's file (core/forces/*.cc,
+// on the shared CompileContext of core/model/compile_context.h); the shafts are compiled here. Every check appends to the error list and compilation continues, so that a user
 // sees all problems at once; the Model is only built when there are none.
 #include "core/model/compile.h"
+
+#include "core/model/compile_context.h"
 
 #include <algorithm>
 #include <cmath>
@@ -25,15 +28,6 @@ int Model::element_index(const std::string& element_name) const {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-// Penetration beyond this fraction of the inner radius is outside Hertz's small-strain theory
-// by two orders of magnitude: the run is declared diverged rather than continued.
-constexpr double kMaxPenetrationOfRadius = 0.01;
-// ... or beyond this fraction of the radial gap (a rotor half way into its case).
-constexpr double kMaxPenetrationOfGap = 0.5;
-// Short-bearing theory over-predicts the load by > 20 % beyond this L/D (physics.md §1.5).
-constexpr double kShortBearingMaxSlenderness = 0.5;
-// Journal radius and D/2 of its bearing are "the same" within this relative difference.
-constexpr double kRadiusMatchTolerance = 1e-3;
 // Two shaft stations closer than this [m] are one node.
 constexpr double kStationMergeDistance = 1e-9;
 // A shaft interval shorter than this fraction of the shaft's median interval is worth a
@@ -41,62 +35,12 @@ constexpr double kStationMergeDistance = 1e-9;
 // dt ~ L^2 on the node masses).
 constexpr double kShortIntervalFraction = 0.05;
 
-std::string fmt(double x) {
-  std::ostringstream os;
-  os.precision(6);
-  os << x;
-  return os.str();
-}
+using detail::CompileContext;
+using detail::fmt;
+using detail::ptr;
 
-std::string ptr(const std::string& base, std::size_t i, const std::string& field = "") {
-  std::string p = base + "/" + std::to_string(i);
-  if (!field.empty()) p += "/" + field;
-  return p;
-}
-
-struct Compiler {
-  Compiler(const Scene& s, Model* m) : scene(s), elements(s.elements), model(m) {
-    for (std::size_t i = 0; i < s.elements.size(); ++i) element_pointer.push_back(ptr("/elements", i));
-  }
-
-  const Scene& scene;
-  CompileResult result;
-  std::vector<ElementDesc> elements;            // scene elements + generated shaft nodes
-  std::vector<std::string> element_pointer;     // JSON pointer of each element
-  std::vector<TorsionLinkDesc> shaft_torsion;   // generated torsion links
-  std::map<std::string, int> index;
-  Model* model = nullptr;
-
-  void error(const std::string& pointer, const std::string& message) {
-    result.errors.push_back({pointer, message});
-  }
-  void warning(const std::string& pointer, const std::string& message) {
-    result.warnings.push_back({pointer, message});
-  }
-  bool finite_positive(double x, const std::string& pointer, const std::string& what) {
-    if (std::isfinite(x) && x > 0.0) return true;
-    error(pointer, what + " must be a finite number > 0, got " + fmt(x));
-    return false;
-  }
-  bool finite_nonnegative(double x, const std::string& pointer, const std::string& what) {
-    if (std::isfinite(x) && x >= 0.0) return true;
-    error(pointer, what + " must be a finite number >= 0, got " + fmt(x));
-    return false;
-  }
-  int lookup(const std::string& name, const std::string& pointer) {
-    auto it = index.find(name);
-    if (it == index.end()) {
-      error(pointer, "unknown element \"" + name + "\"");
-      return -1;
-    }
-    return it->second;
-  }
-  bool moving(int e) const { return elements[e].support.kind != SupportKind::fixed; }
-  double body_mass_of(int e) const {
-    const Model& m = *model;
-    if (m.dof[e] < 0 || m.inv_inertia.size() == 0) return elements[e].mass;
-    return 1.0 / m.inv_inertia[m.dof[e]];
-  }
+struct Compiler : CompileContext {
+  Compiler(const Scene& s, Model* m) : CompileContext(s, m) {}
 
   void index_elements() {
     for (std::size_t i = 0; i < elements.size(); ++i) {
@@ -558,282 +502,6 @@ struct Compiler {
     if (m.num_dof == 0) error("/elements", "the scene has no degree of freedom: every element is fixed and none spins freely");
   }
 
-  void compile_links() {
-    Model& m = *model;
-    for (std::size_t i = 0; i < scene.bending_links.size(); ++i) {
-      const BendingLinkDesc& l = scene.bending_links[i];
-      const std::string p = ptr("/bending_links", i);
-      const int a = lookup(l.a, p + "/a"), b = lookup(l.b, p + "/b");
-      finite_nonnegative(l.stiffness, p + "/stiffness", "stiffness");
-      finite_nonnegative(l.damping, p + "/damping", "damping");
-      if (a < 0 || b < 0) continue;
-      if (a == b) {
-        error(p + "/b", "a bending link needs two different elements");
-        continue;
-      }
-      if (l.rigid) {
-        if (!moving(a) || !moving(b)) {
-          error(p + "/rigid", "a rigid link needs two free elements (to hold an element fixed, "
-                              "make it fixed)");
-        }
-        continue;  // joined into one body by rigid_bodies()
-      }
-      if (!moving(a) && !moving(b)) {
-        warning(p, "both ends are fixed: the link carries no force");
-        continue;
-      }
-      m.bending.push_back({a, b, l.stiffness, l.damping});
-    }
-    std::vector<TorsionLinkDesc> all = scene.torsion_links;
-    const std::size_t num_user_torsion = all.size();
-    all.insert(all.end(), shaft_torsion.begin(), shaft_torsion.end());
-    for (std::size_t i = 0; i < all.size(); ++i) {
-      const TorsionLinkDesc& l = all[i];
-      const std::string p = i < num_user_torsion ? ptr("/torsion_links", i) : std::string("/shafts");
-      const int a = lookup(l.a, p + "/a"), b = lookup(l.b, p + "/b");
-      finite_nonnegative(l.stiffness, p + "/stiffness", "stiffness");
-      finite_nonnegative(l.damping, p + "/damping", "damping");
-      if (a < 0 || b < 0) continue;
-      if (a == b) {
-        error(p + "/b", "a torsion link needs two different elements");
-        continue;
-      }
-      if (elements[a].spin == SpinMode::none || elements[b].spin == SpinMode::none) {
-        error(p + (elements[a].spin == SpinMode::none ? "/a" : "/b"),
-              "both ends of a torsion link must spin (driven or free)");
-        continue;
-      }
-      if (elements[a].spin != SpinMode::free && elements[b].spin != SpinMode::free) {
-        error(p, "a torsion link needs at least one free-spin end (both are driven)");
-        continue;
-      }
-      m.torsion.push_back({a, b, l.stiffness, l.damping});
-    }
-  }
-
-  // Compiles one rub-impact pair with radii r_inner/r_outer (elements', or a bearing's). `p` points at its law (material and damping errors),
-  // `pair` at the pair itself (geometric errors: sizes, fixed ends, initial interference).
-  bool compile_contact(int inner, int outer, double r_inner, double r_outer,
-                       const ContactLawDesc& law, const std::string& p, const std::string& pair,
-                       ContactPair* out) {
-    const ElementDesc& ei = elements[inner];
-    const ElementDesc& eo = elements[outer];
-    bool ok = true;
-    if (!(law.restitution > 0.0 && law.restitution <= 1.0)) {
-      error(p + "/restitution", "restitution must be in (0, 1], got " + fmt(law.restitution));
-      ok = false;
-    }
-    if (law.law == NormalLaw::linear) {
-      ok &= finite_positive(law.linear_stiffness, p + "/linear_stiffness",
-                            "linear_stiffness (required by the linear law)");
-    }
-    if (!std::isfinite(law.friction)) {
-      error(p + "/friction", "friction must be finite");
-      ok = false;
-    }
-    if (law.effective_radius != 0.0) {
-      ok &= finite_positive(law.effective_radius, p + "/effective_radius", "effective_radius");
-    }
-    const double gap = r_outer - r_inner;
-    if (gap < 0.0) {
-      error(pair, "the disk (radius " + fmt(r_inner) + " m) is larger than the ring bore (" +
-                   fmt(r_outer) + " m)");
-      ok = false;
-    } else if (gap == 0.0 && law.effective_radius == 0.0 && law.law == NormalLaw::hertz) {
-      error(p + "/effective_radius",
-            "disk radius equals the ring bore: conformal R* is infinite, give effective_radius");
-      ok = false;
-    }
-    if (!moving(inner) && !moving(outer)) {
-      error(pair, "both elements of the contact are fixed");
-      ok = false;
-    }
-    if (!ok) return false;
-    ContactPair& c = *out;
-    c.inner = inner;
-    c.outer = outer;
-    c.name = ei.name + ":" + eo.name;
-    c.law = law.law;
-    c.damping = law.damping;
-    c.r_inner = r_inner;
-    c.r_outer = r_outer;
-    c.gap = gap;
-    c.effective_radius =
-        law.effective_radius > 0.0 ? law.effective_radius : r_inner * r_outer / gap;
-    c.effective_modulus = 1.0 / ((1.0 - ei.poisson_ratio * ei.poisson_ratio) / ei.youngs_modulus +
-                                 (1.0 - eo.poisson_ratio * eo.poisson_ratio) / eo.youngs_modulus);
-    const double g_i = ei.youngs_modulus / (2.0 * (1.0 + ei.poisson_ratio));
-    const double g_o = eo.youngs_modulus / (2.0 * (1.0 + eo.poisson_ratio));
-    const double g_star = 1.0 / ((2.0 - ei.poisson_ratio) / g_i + (2.0 - eo.poisson_ratio) / g_o);
-    c.hertz_k = 4.0 / 3.0 * c.effective_modulus * std::sqrt(c.effective_radius);
-    c.shear_factor = 8.0 * g_star;
-    c.linear_k = law.linear_stiffness;
-    // Tangential/normal stiffness ratio of Hertz-Mindlin, K_s/S_n = 4 G*/E*.
-    c.linear_ks = 4.0 * g_star / c.effective_modulus * law.linear_stiffness;
-    // Bodies, not elements, collide: a disk rigidly linked to a rotor brings the rotor's mass.
-    const double mi = body_mass_of(inner), mo = body_mass_of(outer);
-    if (moving(inner) && moving(outer)) {
-      c.effective_mass = mi * mo / (mi + mo);
-    } else {
-      c.effective_mass = moving(inner) ? mi : mo;
-    }
-    c.restitution = law.restitution;
-    const double ln_e = std::log(law.restitution);
-    c.zeta = -ln_e / std::sqrt(kPi * kPi + ln_e * ln_e);
-    c.mu = law.friction >= 0.0 ? law.friction : std::min(ei.friction, eo.friction);
-    c.tangential_spring = law.tangential_spring;
-    c.max_penetration = kMaxPenetrationOfRadius * r_inner;
-    if (gap > 0.0) c.max_penetration = std::min(c.max_penetration, kMaxPenetrationOfGap * gap);
-    // Initial interference.
-    const double dx = ei.initial_position[0] - eo.initial_position[0];
-    const double dy = ei.initial_position[1] - eo.initial_position[1];
-    const double s = std::hypot(dx, dy) - gap;
-    if (s > c.max_penetration) {
-      error(pair, "the disk starts " + fmt(s) + " m deep in the ring (bound " +
-                   fmt(c.max_penetration) + " m): move its initial_position");
-      return false;
-    }
-    if (s > 0.0) warning(p, "the disk starts in contact with the ring (penetration " + fmt(s) + " m)");
-    return true;
-  }
-
-  void compile_contacts() {
-    Model& m = *model;
-    std::set<std::pair<int, int>> pairs;
-    for (std::size_t i = 0; i < scene.contacts.size(); ++i) {
-      const ContactDesc& cd = scene.contacts[i];
-      const std::string p = ptr("/contacts", i);
-      const int in = lookup(cd.inner, p + "/inner"), out = lookup(cd.outer, p + "/outer");
-      if (in < 0 || out < 0) continue;
-      if (in == out) {
-        error(p + "/outer", "a contact needs two different elements");
-        continue;
-      }
-      bool shapes = true;
-      if (elements[in].shape != ElementShape::disk) {
-        error(p + "/inner", "the inner element \"" + cd.inner + "\" must be a disk");
-        shapes = false;
-      }
-      if (elements[out].shape != ElementShape::ring) {
-        error(p + "/outer", "the outer element \"" + cd.outer + "\" must be a ring");
-        shapes = false;
-      }
-      if (!shapes) continue;
-      if (!pairs.insert({in, out}).second) {
-        error(p, "duplicate contact " + cd.inner + ":" + cd.outer);
-        continue;
-      }
-      ContactPair c;
-      if (compile_contact(in, out, elements[in].radius, elements[out].radius, cd.law, p + "/law", p, &c)) {
-        m.contacts.push_back(c);
-      }
-    }
-    for (std::size_t i = 0; i < scene.bearings.size(); ++i) {
-      const BearingDesc& bd = scene.bearings[i];
-      const std::string p = ptr("/bearings", i);
-      const int j = lookup(bd.journal, p + "/journal"), h = lookup(bd.housing, p + "/housing");
-      bool ok = finite_positive(bd.length, p + "/length", "length");
-      ok &= finite_positive(bd.diameter, p + "/diameter", "diameter");
-      ok &= finite_positive(bd.clearance, p + "/clearance", "clearance");
-      ok &= finite_positive(bd.viscosity, p + "/viscosity", "viscosity");
-      ok &= finite_nonnegative(bd.supply_pressure, p + "/supply_pressure", "supply_pressure");
-      if (!(bd.max_film_eccentricity > 0.0 && bd.max_film_eccentricity < 1.0)) {
-        error(p + "/max_film_eccentricity",
-              "max_film_eccentricity must be in (0, 1), got " + fmt(bd.max_film_eccentricity));
-        ok = false;
-      }
-      if (j < 0 || h < 0 || !ok) continue;
-      if (j == h) {
-        error(p + "/housing", "journal and housing must be different elements");
-        continue;
-      }
-      if (elements[j].shape != ElementShape::disk) {
-        error(p + "/journal", "the journal \"" + bd.journal + "\" must be a disk");
-        continue;
-      }
-      if (pairs.count({j, h})) {
-        error(p, "a bearing already models the contact of " + bd.journal + " in " + bd.housing +
-                     "; remove the duplicate entry in /contacts");
-        continue;
-      }
-      pairs.insert({j, h});
-      const double r = 0.5 * bd.diameter;
-      if (bd.clearance >= 0.1 * r) {
-        error(p + "/clearance", "clearance " + fmt(bd.clearance) +
-                                    " m is not small against the journal radius " + fmt(r) + " m");
-        continue;
-      }
-      if (std::fabs(elements[j].radius - r) > kRadiusMatchTolerance * r) {
-        warning(p + "/diameter", "journal radius " + fmt(elements[j].radius) +
-                                     " m differs from diameter/2 = " + fmt(r) +
-                                     " m; the bearing uses diameter/2");
-      }
-      if (bd.length / bd.diameter > kShortBearingMaxSlenderness) {
-        warning(p + "/length", "L/D = " + fmt(bd.length / bd.diameter) +
-                                   " > 0.5: the short-bearing model over-predicts the load by > 20 %");
-      }
-      if (elements[j].spin == SpinMode::none && elements[h].spin == SpinMode::none) {
-        warning(p, "neither journal nor housing spins: the film only acts as a squeeze film");
-      }
-      const double ex = elements[j].initial_position[0] - elements[h].initial_position[0];
-      const double ey = elements[j].initial_position[1] - elements[h].initial_position[1];
-      if (std::hypot(ex, ey) >= bd.clearance) {
-        error(p, "the journal starts outside the clearance circle (eccentricity " +
-                     fmt(std::hypot(ex, ey) / bd.clearance) + " C)");
-        continue;
-      }
-      ContactPair c;
-      if (!compile_contact(j, h, r, r + bd.clearance, bd.contact, p + "/contact", p, &c)) continue;
-      Bearing b;
-      b.journal = j;
-      b.housing = h;
-      b.name = c.name;
-      b.model = bd.model;
-      b.radius = r;
-      b.length = bd.length;
-      b.clearance = bd.clearance;
-      b.viscosity = bd.viscosity;
-      b.force_factor = bd.viscosity * r * std::pow(bd.length, 3) / (4.0 * bd.clearance * bd.clearance);
-      b.couette_factor = 2.0 * kPi * bd.viscosity * r * r * r * bd.length / bd.clearance;
-      b.eps_max = bd.max_film_eccentricity;
-      b.contact = static_cast<int>(m.contacts.size());
-      c.bearing = static_cast<int>(m.bearings.size());
-      m.contacts.push_back(c);
-      m.bearings.push_back(b);
-    }
-  }
-
-  void compile_unbalances() {
-    Model& m = *model;
-    for (std::size_t i = 0; i < scene.unbalances.size(); ++i) {
-      const UnbalanceDesc& u = scene.unbalances[i];
-      const std::string p = ptr("/unbalances", i);
-      const int e = lookup(u.element, p + "/element");
-      bool ok = finite_nonnegative(u.mass, p + "/mass", "mass");
-      ok &= finite_nonnegative(u.eccentricity, p + "/eccentricity", "eccentricity");
-      if (!std::isfinite(u.phase)) {
-        error(p + "/phase", "phase must be finite");
-        ok = false;
-      }
-      if (e < 0 || !ok) continue;
-      if (elements[e].spin == SpinMode::none) {
-        error(p + "/element", "unbalance on \"" + u.element + "\", which does not spin");
-        continue;
-      }
-      if (!moving(e)) {
-        error(p + "/element", "unbalance on \"" + u.element + "\", which is fixed: it has no effect");
-        continue;
-      }
-      Unbalance ub;
-      ub.element = e;
-      ub.me = u.mass * u.eccentricity;
-      ub.phase = u.phase;
-      ub.cos_phase = std::cos(u.phase);
-      ub.sin_phase = std::sin(u.phase);
-      m.unbalances.push_back(ub);
-    }
-  }
-
   // Runs last: the shaft operators, and a warning for a shaft that nothing holds in bending at
   // two nodes (forgotten bearings make a shaft fall under gravity or swing as a rigid body).
   void compile_shafts() {
@@ -912,9 +580,11 @@ CompileResult compile(const Scene& scene) {
   c.check_drive();
   c.rigid_bodies();
   c.layout();
-  c.compile_links();
-  c.compile_contacts();
-  c.compile_unbalances();
+  c.compile_bending_links();  // core/forces/bending.cc
+  c.compile_torsion_links();  // core/forces/torsion.cc
+  c.compile_contacts();       // core/forces/hertz_contact.cc
+  c.compile_bearings();       // core/forces/oil_film.cc
+  c.compile_unbalances();     // core/forces/unbalance.cc
   c.compile_shafts();
   model->name = scene.name;
   model->gravity = scene.gravity;

@@ -17,8 +17,6 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Directions sampled when linearising the film (its stiffness is anisotropic).
 constexpr int kFilmDirections = 12;
-// Relative finite-difference step of the film linearisation.
-constexpr double kFiniteDifference = 1e-6;
 // Bisection iterations for the run-time bounds (2^-50 of the interval).
 constexpr int kBisections = 50;
 
@@ -131,29 +129,15 @@ DofLoads structural_loads(const Model& m) {
 void film_rows(const Bearing& b, double eps, double omega, double* k_row, double* c_row) {
   *k_row = 0.0;
   *c_row = 0.0;
-  const double hx = kFiniteDifference * b.clearance;
-  const double hv = hx * std::max(std::fabs(omega), 1.0);
+  const double velocity_scale = std::max(std::fabs(omega), 1.0);
   for (int d = 0; d < kFilmDirections; ++d) {
     const double psi = 2.0 * std::numbers::pi * d / kFilmDirections;
     const double x = eps * b.clearance * std::cos(psi), y = eps * b.clearance * std::sin(psi);
-    double kxx = 0, kxy = 0, kyx = 0, kyy = 0, cxx = 0, cxy = 0, cyx = 0, cyy = 0;
-    for (int j = 0; j < 2; ++j) {
-      const double dx = j == 0 ? hx : 0.0, dy = j == 0 ? 0.0 : hx;
-      const FilmEval p = evaluate_film(b, x + dx, y + dy, 0, 0, omega, 0);
-      const FilmEval n = evaluate_film(b, x - dx, y - dy, 0, 0, omega, 0);
-      const double dvx = j == 0 ? hv : 0.0, dvy = j == 0 ? 0.0 : hv;
-      const FilmEval pv = evaluate_film(b, x, y, dvx, dvy, omega, 0);
-      const FilmEval nv = evaluate_film(b, x, y, -dvx, -dvy, omega, 0);
-      const double ki = -(p.fx - n.fx) / (2 * hx), kj = -(p.fy - n.fy) / (2 * hx);
-      const double ci = -(pv.fx - nv.fx) / (2 * hv), cj = -(pv.fy - nv.fy) / (2 * hv);
-      if (j == 0) {
-        kxx = ki, kyx = kj, cxx = ci, cyx = cj;
-      } else {
-        kxy = ki, kyy = kj, cxy = ci, cyy = cj;
-      }
-    }
-    *k_row = std::max({*k_row, std::fabs(kxx) + std::fabs(kxy), std::fabs(kyx) + std::fabs(kyy)});
-    *c_row = std::max({*c_row, std::fabs(cxx) + std::fabs(cxy), std::fabs(cyx) + std::fabs(cyy)});
+    const FilmCoefficients f = film_coefficients(b, x, y, omega, 0.0, velocity_scale);
+    *k_row = std::max({*k_row, std::fabs(f.k[0][0]) + std::fabs(f.k[0][1]),
+                       std::fabs(f.k[1][0]) + std::fabs(f.k[1][1])});
+    *c_row = std::max({*c_row, std::fabs(f.c[0][0]) + std::fabs(f.c[0][1]),
+                       std::fabs(f.c[1][0]) + std::fabs(f.c[1][1])});
   }
 }
 
@@ -217,7 +201,12 @@ double critical_step(double k, double c, double m, IntegratorKind kind) {
 
 double impact_duration(const ContactPair& c, double approach_speed) {
   const double v = std::fabs(approach_speed);
-  if (c.law == NormalLaw::linear) return std::numbers::pi * std::sqrt(c.effective_mass / c.linear_k);
+  switch (c.law) {
+    case NormalLaw::linear:  // half a period of the contact oscillator, whatever the speed
+      return std::numbers::pi * std::sqrt(c.effective_mass / c.linear_k);
+    case NormalLaw::hertz:
+      break;
+  }
   if (v == 0.0) return kInf;
   // delta_max from (1/2) m* v^2 = (2/5) k_h delta^{5/2}; t_c = 2.943275 delta_max / v.
   const double delta = std::pow(1.25 * c.effective_mass * v * v / c.hertz_k, 0.4);
@@ -282,7 +271,13 @@ StepLimits estimate_step(const Model& m, double omega_run, double safety, Integr
     const double e_u = unbalance_eccentricity(m, c.inner);
     const double load = 2.0 * c.effective_mass * (g + e_u * omega_run * omega_run);
     double s = std::max(s0, 1e-12 * c.r_inner);
-    if (c.law == NormalLaw::hertz && load > 0.0) s = std::max(s, std::pow(load / c.hertz_k, 2.0 / 3.0));
+    switch (c.law) {
+      case NormalLaw::hertz:
+        if (load > 0.0) s = std::max(s, std::pow(load / c.hertz_k, 2.0 / 3.0));
+        break;
+      case NormalLaw::linear:  // the stiffness does not depend on the penetration
+        break;
+    }
     double k = 0.0, damping = 0.0;
     contact_rows(c, s, &k, &damping);
     add_pair(m, l, c.inner, c.outer, k, damping, "contact " + c.name);

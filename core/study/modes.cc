@@ -842,8 +842,11 @@ class Analysis {
                             ? std::atan2(load_x * st.dy - load_y * st.dx,
                                          load_x * st.dx + load_y * st.dy) * 180.0 / kPi
                             : 0.0;
-      bl.stiffness = -film_derivative(m_, b, st.dx, st.dy, omega_, true);
-      bl.damping = -film_derivative(m_, b, st.dx, st.dy, omega_, false);
+      const FilmCoefficients fc =
+          film_coefficients(b, st.dx, st.dy, spin_rate_at(m_, b.journal, omega_),
+                            spin_rate_at(m_, b.housing, omega_), std::max(std::abs(omega_), 1.0));
+      bl.stiffness << fc.k[0][0], fc.k[0][1], fc.k[1][0], fc.k[1][1];
+      bl.damping << fc.c[0][0], fc.c[0][1], fc.c[1][0], fc.c[1][1];
       add_relative_block(m_, b, bl.stiffness, k);
       add_relative_block(m_, b, bl.damping, c);
       r_.bearings.push_back(bl);

@@ -1,0 +1,36 @@
+// Torsion links (core/forces/torsion.h): their compile step.
+#include "core/model/compile_context.h"
+
+
+namespace rotordem::core::detail {
+
+void CompileContext::compile_torsion_links() {
+  Model& m = *model;
+  std::vector<TorsionLinkDesc> all = scene.torsion_links;
+  const std::size_t num_user_torsion = all.size();
+  all.insert(all.end(), shaft_torsion.begin(), shaft_torsion.end());
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    const TorsionLinkDesc& l = all[i];
+    const std::string p = i < num_user_torsion ? ptr("/torsion_links", i) : std::string("/shafts");
+    const int a = lookup(l.a, p + "/a"), b = lookup(l.b, p + "/b");
+    finite_nonnegative(l.stiffness, p + "/stiffness", "stiffness");
+    finite_nonnegative(l.damping, p + "/damping", "damping");
+    if (a < 0 || b < 0) continue;
+    if (a == b) {
+      error(p + "/b", "a torsion link needs two different elements");
+      continue;
+    }
+    if (elements[a].spin == SpinMode::none || elements[b].spin == SpinMode::none) {
+      error(p + (elements[a].spin == SpinMode::none ? "/a" : "/b"),
+            "both ends of a torsion link must spin (driven or free)");
+      continue;
+    }
+    if (elements[a].spin != SpinMode::free && elements[b].spin != SpinMode::free) {
+      error(p, "a torsion link needs at least one free-spin end (both are driven)");
+      continue;
+    }
+    m.torsion.push_back({a, b, l.stiffness, l.damping});
+  }
+}
+
+}  // namespace rotordem::core::detail
