@@ -27,7 +27,7 @@ endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
-find_package(HDF5 REQUIRED COMPONENTS C CXX)
+find_package(HDF5 REQUIRED COMPONENTS C CXX HL)  # HL: H5DS dimension scales
 find_package(Threads REQUIRED)
 
 add_subdirectory(core)

@@ -5,8 +5,9 @@
 #   docker stop -t 40 rotordem        # SIGTERM: drains (drain_grace 30 s + 5 s for requests)
 #
 # Two stages: a Debian bookworm build stage with the -dev packages (the same Debian packages as
-# scripts/install_deps.sh, without the test ones), and a bookworm-slim runtime stage with only
-# the shared libraries the binary links (HDF5 C and C++, SQLite, libstdc++; apt brings their own
+# scripts/install_deps.sh, without the test ones; nodejs and npm build the dashboard, which is
+# embedded in the binary), and a bookworm-slim runtime stage with only
+# the shared libraries the binary links (HDF5 C, C++ and high-level, SQLite, zlib, libstdc++; apt brings their own
 # dependencies). The server runs as PID 1 (exec form, no shell): it receives SIGTERM itself and
 # drains. It runs as an unprivileged user; its data (job store and result files) live in the
 # /data volume, so a new container with the same volume serves the finished jobs and re-runs the
@@ -20,7 +21,8 @@ ARG DEBIAN_FRONTEND=noninteractive
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
       build-essential cmake ninja-build pkg-config \
-      libeigen3-dev libboost1.81-dev nlohmann-json3-dev libhdf5-dev libsqlite3-dev \
+      libeigen3-dev libboost1.81-dev nlohmann-json3-dev libhdf5-dev libsqlite3-dev zlib1g-dev \
+      nodejs npm \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY . .
@@ -33,7 +35,7 @@ FROM debian:bookworm-slim AS runtime
 ARG DEBIAN_FRONTEND=noninteractive
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
-      libhdf5-103-1 libhdf5-cpp-103-1 libsqlite3-0 libstdc++6 \
+      libhdf5-103-1 libhdf5-cpp-103-1 libhdf5-hl-100 libsqlite3-0 libstdc++6 zlib1g \
  && rm -rf /var/lib/apt/lists/*
 RUN groupadd --system --gid 10001 rotordem \
  && useradd --system --uid 10001 --gid rotordem --home-dir /data --no-create-home \

@@ -17,7 +17,8 @@ target_include_directories(rotordem_api SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(rotordem_api PUBLIC ${HDF5_DEFINITIONS} ${HDF5_CXX_DEFINITIONS}
   PRIVATE ROTORDEM_VERSION_STRING="${PROJECT_VERSION}")
 target_link_libraries(rotordem_api
-  PUBLIC rotordem_core nlohmann_json::nlohmann_json ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES}
+  PUBLIC rotordem_core nlohmann_json::nlohmann_json ${HDF5_CXX_LIBRARIES} ${HDF5_HL_LIBRARIES}
+         ${HDF5_LIBRARIES}
   PRIVATE rotordem_warnings)
 
 # Regenerates api/schema/*.schema.json from the field tables:

@@ -34,7 +34,10 @@ using detail::write_string_dataset;
 
 constexpr int kSceneJsonIndent = 2;                 // readable in h5dump
 
-constexpr std::string_view kStateUnits = "SI per DOF: m for x/y, rad for spins (core/model/state.h)";
+// q, v and v_half mix lengths and angles, so they carry no single `units` attribute.
+constexpr std::string_view kStateComment =
+    "mixed units, per generalized coordinate (core/model/state.h): m for the x, y of translating "
+    "elements, rad for spin angles (v, v_half: m/s and rad/s)";
 
 // An element or pair name as an HDF5 link name: '/' separates path components and a leading
 // '.' could form "." or "..", so they (and the escape character) are percent-escaped.
@@ -66,7 +69,7 @@ void write_attributes(H5::H5Object& object, ForEach for_each) {
   nlohmann::json units = nlohmann::json::object();
   for_each([&](std::string_view name, std::string_view unit, const auto& value) {
     set_attribute(object, name, value);
-    if (!unit.empty()) units[std::string(name)] = unit;
+    if (!unit.empty()) units[std::string(name)] = detail::udunits(unit);
   });
   set_attribute(object, "attribute_units", units.dump());
 }
@@ -127,7 +130,9 @@ void write_final_state(H5::Group& group, const core::State& state) {
     f("step", "-", state.step);
   });
   const auto write_coordinates = [&](std::string_view name, const Eigen::VectorXd& v) {
-    write_array(group, name, v.data(), static_cast<std::size_t>(v.size()), kStateUnits);
+    H5::DataSet dataset =
+        write_array(group, name, v.data(), static_cast<std::size_t>(v.size()), "");
+    set_attribute(dataset, "comment", std::string(kStateComment));
   };
   write_coordinates("q", state.q);
   write_coordinates("v", state.v);
@@ -217,8 +222,8 @@ void write_scene(H5::Group& root, const core::Scene& scene) {
   const H5::StrType type = string_type();
   H5::DataSet dataset = root.createDataSet("scene", type, H5::DataSpace(H5S_SCALAR));
   dataset.write(scene_to_json(scene).dump(kSceneJsonIndent), type);
-  set_attribute(dataset, "units", std::string());
   set_attribute(dataset, "content_type", std::string("application/json"));
+  detail::annotate_root(root);
 }
 
 H5::Group create_run_group(H5::Group& root, std::size_t k) {
@@ -243,6 +248,7 @@ void write_run(H5::Group& run, const core::RunResult& result) {
   write_extremes(extremes, result.extremes);
   H5::Group final_state = run.createGroup("final_state");
   write_final_state(final_state, result.final_state);
+  detail::annotate_run_group(run);
 }
 
 void write_run_file(const fs::path& path, const core::Scene& scene, const core::RunResult& result) {

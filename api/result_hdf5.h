@@ -28,7 +28,7 @@
 namespace rotordem::api {
 
 inline constexpr std::string_view kResultFormat = "rotordem-results";
-inline constexpr int kResultFormatVersion = 1;
+inline constexpr int kResultFormatVersion = 2;  // 2: UDUNITS units, dimension scales
 
 std::mutex& hdf5_mutex();
 

@@ -140,7 +140,7 @@ void write_sweep_group(H5::Group& root, const core::JobDesc& job, const core::Sw
     }
   }
   write_array(g, "speed_rpm", rpm, "rpm");
-  write_string_dataset(g, "regime", regime, "");
+  write_string_dataset(g, "regime", regime);
   write_array(g, "period", period, "-");
   write_array(g, "confidence", confidence, "-");
   write_array(g, "lyapunov_per_revolution", lle, "1/rev");
@@ -149,8 +149,8 @@ void write_sweep_group(H5::Group& root, const core::JobDesc& job, const core::Sw
   write_array(g, "transient_revolutions", transient, "rev");
   write_array(g, "transient_converged", converged, "-");
   write_array(g, "length_scale", scale, "m");
-  write_string_dataset(g, "observed_element", observed, "");
-  write_string_dataset(g, "analysis_json", analysis, "JSON (see sweep_summary_json)");
+  write_string_dataset(g, "observed_element", observed);
+  write_string_dataset(g, "analysis_json", analysis);
   H5::Group b = g.createGroup("bifurcation");
   set_attribute(b, "description",
                 std::string("Poincare points of each speed's observed element, one row per point"));
@@ -160,9 +160,12 @@ void write_sweep_group(H5::Group& root, const core::JobDesc& job, const core::Sw
   write_array(b, "y", b_y, "m");
   write_array(b, "vx", b_vx, "m/s");
   write_array(b, "vy", b_vy, "m/s");
+  detail::annotate_sweep_group(g);
 }
 
 }  // namespace
+
+nlohmann::json speed_summary_json(const core::SpeedResult& speed) { return speed_json(speed); }
 
 nlohmann::json sweep_summary_json(const core::JobDesc& job, const core::SweepResult& result) {
   nlohmann::json speeds = nlohmann::json::array();
@@ -186,7 +189,7 @@ void write_sweep_hdf5(const std::string& path, const nlohmann::json& job_documen
       H5::DataSet ds = root.createDataSet("job", st, H5::DataSpace(H5S_SCALAR));
       ds.write(job_document.dump(2), st);
       set_attribute(ds, "content_type", std::string("application/json"));
-      set_attribute(ds, "units", std::string());
+      detail::annotate_root(root);
     }
     for (std::size_t k = 0; k < result.speeds.size(); ++k) {
       H5::Group run = create_run_group(root, k);

@@ -19,6 +19,10 @@ namespace rotordem::api {
 // run summary (status, divergence, steps, dt, wall time), orbit extremes, rub statistics.
 nlohmann::json sweep_summary_json(const core::JobDesc& job, const core::SweepResult& result);
 
+// The entry of one speed in sweep_summary_json["speeds"] (the server stores it as each speed
+// finishes, for GET /v1/jobs/{id}/speeds while the job runs).
+nlohmann::json speed_summary_json(const core::SpeedResult& speed);
+
 // The whole job as one HDF5 file at `path` (written to a temporary name, fsynced, renamed).
 // `job_document` is the job as submitted (stored verbatim in the file).
 void write_sweep_hdf5(const std::string& path, const nlohmann::json& job_document,

@@ -10,10 +10,22 @@ packages=(
   nlohmann-json3-dev     # api: JSON
   libhdf5-dev            # api: HDF5 C++ API
   libsqlite3-dev         # server: job records
+  zlib1g-dev             # server: gzip Content-Encoding
   libgtest-dev googletest
   python3 python3-numpy python3-h5py python3-matplotlib python3-jsonschema  # tests, plots
   curl                   # examples and server tests
+  python3-pip python3-venv python3-setuptools   # pip install ./clients/python (offline, venv)
+  mypy                   # tests: the Python client's type hints (mypy --strict)
+  python3-xarray python3-h5netcdf python3-netcdf4  # xarray opens the HDF5 files (tests, users)
+  libudunits2-0          # tests: every HDF5 `units` parses with UDUNITS-2
 )
+
+# The dashboard's build (npm ci of clients/dashboard) and its browser test (headless Chromium
+# with puppeteer-core): Debian's nodejs, npm and chromium, unless node/npm/chromium are already
+# there (another node distribution's nodejs conflicts with Debian's npm package).
+command -v node >/dev/null 2>&1 || packages+=(nodejs)
+command -v npm >/dev/null 2>&1 || packages+=(npm)
+command -v chromium >/dev/null 2>&1 || packages+=(chromium)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# The main job on the embedded defaults, end to end: install, build, start `rotordem serve`
-# (SQLite job store and results under ./rotordem-data, nothing else running), submit the
-# bundled Adiletta sweep (api/examples/adiletta_sweep.json) through the HTTP API, poll it,
-# download the JSON summary and the HDF5 file, draw the bifurcation diagram and Poincare
-# sections, stop the server.
+# The main job on the embedded defaults, end to end: install, build the `rotordem` binary only
+# (Release, no test targets, in build/example), start `rotordem serve` (SQLite job store and
+# results under ./rotordem-data, nothing else running), submit the bundled Adiletta sweep
+# (api/examples/adiletta_sweep.json) through the HTTP API, print the dashboard's URL (open it to
+# watch the bifurcation diagram fill in), poll the job, download the JSON summary and the HDF5
+# file, draw the bifurcation diagram and Poincare sections. On a terminal the server then keeps
+# serving the dashboard until Enter or Ctrl-C; otherwise it is stopped.
 #
 #   scripts/run_example.sh [JOB.json]      results in ./results/, the server log in ./results/serve.log
 #
@@ -15,7 +17,9 @@ port="${ROTORDEM_PORT:-8080}"
 export ROTORDEM_URL="http://127.0.0.1:$port"
 
 scripts/install_deps.sh
-dir=$(scripts/build.sh Release | tail -n 1)
+dir=build/example
+cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release -DROTORDEM_BUILD_TESTS=OFF >&2
+cmake --build "$dir" -j"$(nproc)" --target rotordem >&2
 mkdir -p results
 
 "$dir/server/rotordem" serve --listen "127.0.0.1:$port" --data rotordem-data > results/serve.log 2>&1 &
@@ -34,6 +38,11 @@ echo "server ready at $ROTORDEM_URL (pid $server)"
 
 id=$(clients/curl/submit.sh "$job")
 echo "submitted $job as job $id"
+if curl -sf -o /dev/null "$ROTORDEM_URL/"; then
+  echo "dashboard: $ROTORDEM_URL/?job=$id   (open it in a browser: the diagram fills in as speeds finish)"
+else
+  echo "dashboard: not in this build ($ROTORDEM_URL/ says why); the API is at $ROTORDEM_URL/v1/jobs"
+fi
 clients/curl/poll.sh "$id" 1
 clients/curl/download.sh "$id" results
 /usr/bin/python3 clients/plot_sweep.py "results/$id.h5" --out-dir "results/$id-plots" \
@@ -51,3 +60,7 @@ for s in speeds:
         prev = s["regime"]
 PY
 echo "results: results/$id.json, results/$id.h5, results/$id-plots/*.png"
+if [ -t 0 ] && [ -t 1 ]; then
+  echo "the server keeps serving the dashboard at $ROTORDEM_URL/?job=$id; press Enter (or Ctrl-C) to stop it"
+  read -r _ || true
+fi

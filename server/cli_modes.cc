@@ -1,7 +1,14 @@
 // rotordem modes SCENE.json [--rpm N] [--max-modes N]: linearised natural frequencies and mode
-// shapes (lateral bending and torsion) and the span reduction of every shaft, as JSON on
-// stdout (core/study/modes.h says exactly what is solved).
+// shapes (lateral bending and torsion) and the span reduction of every shaft
+// (core/study/modes.h says exactly what is solved): a table on a terminal, JSON with --json or
+// when stdout is not a terminal (a pipe, a file), so that scripts get the full report without
+// a flag.
+#include <unistd.h>
+
+#include <algorithm>
+#include <iomanip>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -29,6 +36,9 @@ const std::vector<OptionSpec>& modes_options() {
       {"no-shapes", "", "omit the mode shapes"},
       {"no-fe-check", "", "skip the FE check (consistent-mass beam elements) of the undamped "
                           "problems"},
+      {"json", "", "print the JSON report even on a terminal (the default when stdout is not "
+                   "a terminal)"},
+      {"table", "", "print the table even when stdout is not a terminal"},
       {"compact", "", "one-line JSON instead of indented"},
   };
   return specs;
@@ -162,6 +172,122 @@ json report_json(const core::Scene& scene, const core::Model& model, const core:
   return out;
 }
 
+// ---- the table for a terminal ----
+
+std::string fixed(double v, int digits) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(digits) << v;
+  return out.str();
+}
+
+std::string general(double v) {
+  std::ostringstream out;
+  out << std::setprecision(4) << v;
+  return out.str();
+}
+
+// Columns padded to their widest cell; the first row is the header, underlined.
+void print_rows(std::ostream& out, const std::vector<std::vector<std::string>>& rows) {
+  if (rows.empty()) return;
+  std::vector<std::size_t> width(rows[0].size(), 0);
+  for (const auto& row : rows) {
+    for (std::size_t i = 0; i < row.size() && i < width.size(); ++i) {
+      width[i] = std::max(width[i], row[i].size());
+    }
+  }
+  const auto line = [&](const std::vector<std::string>& row) {
+    std::string text = " ";
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      const std::size_t pad = width[i] - row[i].size();
+      text += "  " + (i == 0 ? row[i] + std::string(pad, ' ') : std::string(pad, ' ') + row[i]);
+    }
+    while (!text.empty() && text.back() == ' ') text.pop_back();
+    out << text << "\n";
+  };
+  line(rows[0]);
+  std::vector<std::string> rule;
+  for (std::size_t w : width) rule.push_back(std::string(w, '-'));
+  line(rule);
+  for (std::size_t r = 1; r < rows.size(); ++r) line(rows[r]);
+}
+
+void print_problem(std::ostream& out, const char* title, const core::ModeProblem& p) {
+  out << "\n" << title << ": " << p.description << " (" << p.num_dof << " DOF";
+  if (p.num_rigid_body > 0) out << ", " << p.num_rigid_body << " rigid-body";
+  out << ")\n";
+  if (p.modes.empty()) {
+    out << "   no modes\n";
+    return;
+  }
+  std::vector<std::vector<std::string>> rows;
+  if (p.damped) {
+    rows.push_back({"mode", "frequency [Hz]", "damping ratio", "whirl", "stable"});
+  } else {
+    rows.push_back({"mode", "frequency [Hz]", "FE check [Hz]", "difference", "direction"});
+  }
+  int index = 0;
+  for (const core::Mode& m : p.modes) {
+    std::vector<std::string> row = {std::to_string(++index), fixed(m.frequency_hz, 3)};
+    if (p.damped) {
+      row.push_back(fixed(m.damping_ratio, 4));
+      row.push_back(m.direction);
+      row.push_back(m.stable ? "yes" : "NO");
+    } else {
+      row.push_back(m.fe_check_hz ? fixed(*m.fe_check_hz, 3) : "-");
+      row.push_back(m.fe_check_hz && *m.fe_check_hz > 0.0
+                        ? fixed(100.0 * (m.frequency_hz - *m.fe_check_hz) / *m.fe_check_hz, 3) +
+                              " %"
+                        : "-");
+      row.push_back(m.rigid_body ? "rigid body" : m.direction);
+    }
+    rows.push_back(row);
+  }
+  print_rows(out, rows);
+  if (!p.damped && !p.fe_check.empty()) out << "   FE check: " << p.fe_check << "\n";
+}
+
+void print_table(std::ostream& out, const core::Scene& scene, const core::Model& model,
+                 const core::ModesReport& r) {
+  out << "rotordem modes: " << scene.name << ", "
+      << (r.speed_rpm > 0.0 ? "linearised at " + general(r.speed_rpm) + " rpm"
+                            : std::string("at rest (oil-film journals pinned)"))
+      << ", " << r.nodes.size() << " nodes\n";
+  print_problem(out, "Lateral", r.lateral);
+  print_problem(out, "Torsional", r.torsional);
+  if (!r.bearings.empty()) {
+    out << "\nOil films at the static equilibrium\n";
+    std::vector<std::vector<std::string>> rows = {
+        {"bearing", "e/C", "attitude [deg]", "Kxx [N/m]", "Kxy", "Kyx", "Kyy", "Cxx [N s/m]",
+         "Cyy"}};
+    for (const core::BearingLinearisation& b : r.bearings) {
+      rows.push_back({b.name, fixed(b.eccentricity, 4), fixed(b.attitude_deg, 2),
+                      general(b.stiffness(0, 0)), general(b.stiffness(0, 1)),
+                      general(b.stiffness(1, 0)), general(b.stiffness(1, 1)),
+                      general(b.damping(0, 0)), general(b.damping(1, 1))});
+    }
+    print_rows(out, rows);
+  }
+  for (const core::ShaftSpans& s : r.spans) {
+    out << "\nShaft " << s.shaft << ": " << s.support_elements.size() << " supports, "
+        << s.load_elements.size() << " load points";
+    if (!s.note.empty()) out << " (" << s.note << ")";
+    out << "\n";
+    if (!s.reduction) continue;
+    std::vector<std::vector<std::string>> rows = {
+        {"load point", "position [m]", "span", "equivalent stiffness [N/m]"}};
+    for (std::size_t i = 0; i < s.load_elements.size(); ++i) {
+      const Eigen::VectorXd& k = s.reduction->equivalent_stiffness;
+      rows.push_back({model.element_names[s.load_elements[i]], fixed(s.load_positions[i], 3),
+                      std::to_string(s.load_span[i]),
+                      static_cast<Eigen::Index>(i) < k.size() ? general(k[static_cast<Eigen::Index>(i)])
+                                                              : "-"});
+    }
+    print_rows(out, rows);
+  }
+  for (const std::string& w : r.warnings) out << "\nwarning: " << w << "\n";
+  out << "\n(mode shapes, span matrices and assumptions: rotordem modes --json)\n";
+}
+
 }  // namespace
 
 int modes_main(int argc, char** argv) {
@@ -170,7 +296,7 @@ int modes_main(int argc, char** argv) {
   if (args.help) {
     std::cout << usage(
         synopsis,
-        "Prints, as JSON, the natural frequencies [Hz] and mode shapes at the DEM nodes of the "
+        "Prints the natural frequencies [Hz] and mode shapes at the DEM nodes of the "
         "scene linearised at rest: lateral bending with the supports as given (fixed, linear "
         "springs, bending links; an oil-film bearing has no stiffness at rest, so its journal "
         "is pinned to its housing) and torsion (driven elements clamped). With --rpm the "
@@ -180,7 +306,9 @@ int modes_main(int argc, char** argv) {
         "elements). For every shaft the paper's span reduction is reported: support moments "
         "and reactions per unit load, equivalent stiffness 1/F_ii and equivalent-load "
         "coefficients F_ij/F_ii; these are reported quantities (the simulation applies the "
-        "exact condensation of the beam onto its nodes at every step).",
+        "exact condensation of the beam onto its nodes at every step). Output: a table when "
+        "stdout is a terminal, the full JSON report (with the mode shapes and span matrices) "
+        "when it is not (a pipe or a file) or with --json; --table forces the table.",
         modes_options());
     return kExitOk;
   }
@@ -188,6 +316,7 @@ int modes_main(int argc, char** argv) {
   const std::optional<double> rpm = args.number("rpm");
   if (rpm && !(*rpm > 0.0)) args.errors.push_back("--rpm: expected a speed > 0 (omit it for the modes at rest)");
   const std::optional<int> max_modes = args.integer("max-modes", 1);
+  if (args.has("json") && args.has("table")) args.errors.push_back("--json and --table exclude each other");
   if (!args.errors.empty()) {
     for (const std::string& e : args.errors) std::cerr << "rotordem modes: " << e << "\n";
     std::cerr << "Try `rotordem modes --help`.\n";
@@ -212,6 +341,12 @@ int modes_main(int argc, char** argv) {
   } catch (const std::exception& e) {
     std::cerr << "rotordem modes: " << path << ": " << e.what() << "\n";
     return kExitInvalidInput;
+  }
+  const bool table = args.has("table") || (!args.has("json") && ::isatty(STDOUT_FILENO) == 1);
+  if (table) {
+    print_table(std::cout, *scene.value, *scene.model, report);
+    std::cout << std::flush;
+    return kExitOk;
   }
   const json out = report_json(*scene.value, *scene.model, report, !args.has("no-shapes"));
   std::cout << (args.has("compact") ? out.dump() : out.dump(2)) << std::endl;

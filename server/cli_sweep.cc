@@ -1,4 +1,6 @@
 // rotordem sweep JOB.json [--rpm LIST|FROM:TO:STEP] [--out FILE.h5|FILE.json] [--threads N]
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -31,7 +33,8 @@ const std::vector<OptionSpec>& sweep_options() {
       {"threads", "N", "worker threads for a cold sweep (default: one per core)"},
       {"start", "MODE", "cold | continuation, overriding the job"},
       {"direction", "DIR", "up | down, overriding the job"},
-      {"quiet", "", "no progress bar on stderr"},
+      {"quiet", "", "no progress on stderr (default: a bar redrawn in place when stderr is a "
+                    "terminal, else one line per 10 % of the speeds)"},
   };
   return specs;
 }
@@ -85,17 +88,49 @@ bool apply_rpm(const std::string& text, nlohmann::json& sweep, std::vector<std::
   return true;
 }
 
+// Progress on stderr. On a terminal: one bar redrawn in place with '\r', at most every
+// kRedraw seconds (and at the end). Anywhere else (a log file, a pipe): a plain line each time
+// another 10 % of the speeds is done, so a log gets about ten lines, not a frame per speed.
 class ProgressBar {
  public:
-  explicit ProgressBar(bool enabled) : enabled_(enabled), start_(std::chrono::steady_clock::now()) {}
+  enum class Mode { none, bar, lines };
+  explicit ProgressBar(Mode mode) : mode_(mode), start_(std::chrono::steady_clock::now()) {}
+
   void update(int done, int total, double rpm) {
-    if (!enabled_) return;
+    if (mode_ == Mode::none) return;
     std::lock_guard<std::mutex> lock(mutex_);
+    const auto now = std::chrono::steady_clock::now();
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double eta = done > 0 ? elapsed * (total - done) / done : 0.0;
+    switch (mode_) {
+      case Mode::none:
+        return;
+      case Mode::bar:
+        if (done < total && std::chrono::duration<double>(now - last_).count() < kRedraw) return;
+        last_ = now;
+        bar(done, total, rpm, elapsed, eta);
+        return;
+      case Mode::lines: {
+        const int decile = total > 0 ? done * kLines / total : kLines;
+        if (decile <= last_decile_ && done < total) return;
+        last_decile_ = decile;
+        std::cerr << "rotordem sweep: " << done << "/" << total << " speeds ("
+                  << (total > 0 ? 100 * done / total : 100) << " %), last " << std::fixed
+                  << std::setprecision(0) << rpm << " rpm, " << std::setprecision(1) << elapsed
+                  << " s elapsed, ~" << eta << " s left" << std::defaultfloat
+                  << std::setprecision(6) << std::endl;
+        return;
+      }
+    }
+  }
+
+ private:
+  static constexpr double kRedraw = 0.1;  // [s] between redraws of the bar
+  static constexpr int kLines = 10;       // lines per sweep when not on a terminal
+
+  void bar(int done, int total, double rpm, double elapsed, double eta) {
     constexpr int kWidth = 30;
     const int filled = total > 0 ? done * kWidth / total : kWidth;
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    const double eta = done > 0 ? elapsed * (total - done) / done : 0.0;
     std::cerr << "\r[" << std::string(filled, '#') << std::string(kWidth - filled, '.') << "] "
               << done << "/" << total << " speeds, last " << std::fixed << std::setprecision(0)
               << rpm << " rpm, " << std::setprecision(1) << elapsed << " s elapsed, ~" << eta
@@ -103,11 +138,17 @@ class ProgressBar {
     if (done == total) std::cerr << "\n";
   }
 
- private:
-  bool enabled_;
+  Mode mode_;
   std::chrono::steady_clock::time_point start_;
+  std::chrono::steady_clock::time_point last_{};
+  int last_decile_ = 0;
   std::mutex mutex_;
 };
+
+ProgressBar::Mode progress_mode(bool quiet) {
+  if (quiet) return ProgressBar::Mode::none;
+  return ::isatty(STDERR_FILENO) == 1 ? ProgressBar::Mode::bar : ProgressBar::Mode::lines;
+}
 
 }  // namespace
 
@@ -119,7 +160,8 @@ int sweep_main(int argc, char** argv) {
     std::cout << usage(synopsis,
                        "Runs a job (scene + sweep + run length + outputs + analysis, see "
                        "api/schema/job.schema.json) over its speeds, in parallel across cores for "
-                       "a cold sweep, with a progress bar on stderr. Each speed is classified as "
+                       "a cold sweep, with progress on stderr (a bar on a terminal, a line per 10 % of "
+                       "the speeds otherwise). Each speed is classified as "
                        "period-N, quasi-periodic, chaotic or diverged with its evidence. Without "
                        "--out the JSON summary goes to stdout.",
                        sweep_options());
@@ -162,7 +204,7 @@ int sweep_main(int argc, char** argv) {
     return kExitInvalidInput;
   }
 
-  ProgressBar bar(!args.has("quiet"));
+  ProgressBar bar(progress_mode(args.has("quiet")));
   core::SweepHooks hooks;
   hooks.progress = [&](int done, int total, double rpm) { bar.update(done, total, rpm); };
   const core::SweepResult result = core::run_sweep(*job.value, job.model, threads.value_or(0), hooks);

@@ -1,7 +1,7 @@
 // Small HDF5 C++ helpers shared by the result writers (api/result_hdf5.cc, api/sweep_output.cc):
 // typed scalar attributes, 1-D datasets (large ones chunked and deflate-compressed) with their
-// `units` attribute, variable-length UTF-8 string datasets and attributes. Callers hold
-// api::hdf5_mutex().
+// UDUNITS-2 `units` attribute (api/detail/hdf5_conventions.h), variable-length UTF-8 string
+// datasets (text has no units) and attributes. Callers hold api::hdf5_mutex().
 #pragma once
 
 #include <algorithm>
@@ -12,6 +12,8 @@
 #include <vector>
 
 #include <H5Cpp.h>
+
+#include "api/detail/hdf5_conventions.h"
 
 namespace rotordem::api::detail {
 
@@ -62,7 +64,9 @@ void set_attribute(H5::H5Object& object, std::string_view name, const T& value) 
   attribute.write(H5Types<T>::memory(), &value);
 }
 
-// A 1-D dataset; large ones are chunked and compressed.
+// A 1-D dataset; large ones are chunked and compressed. `units` is a unit of the writers'
+// tables, stored in its UDUNITS-2 form; empty: no units attribute (mixed units, say why in a
+// `comment`).
 template <class T>
 H5::DataSet write_array(H5::Group& group, std::string_view name, const T* data, std::size_t n,
                         std::string_view units) {
@@ -80,7 +84,7 @@ H5::DataSet write_array(H5::Group& group, std::string_view name, const T* data, 
   H5::DataSet dataset =
       group.createDataSet(std::string(name), H5Types<T>::file(), space, properties);
   if (n > 0) dataset.write(data, H5Types<T>::memory());
-  set_attribute(dataset, "units", std::string(units));
+  if (!units.empty()) set_attribute(dataset, "units", udunits(units));
   return dataset;
 }
 
@@ -103,12 +107,10 @@ inline H5::DataSpace array_space(std::size_t n) {
 }
 
 inline void write_string_dataset(H5::Group& group, std::string_view name,
-                                 const std::vector<std::string>& values,
-                                 std::string_view units = "") {
+                                 const std::vector<std::string>& values) {
   const H5::StrType type = string_type();
   H5::DataSet dataset = group.createDataSet(std::string(name), type, array_space(values.size()));
   if (!values.empty()) dataset.write(c_strings(values).data(), type);
-  set_attribute(dataset, "units", std::string(units));
 }
 
 inline void write_string_attribute(H5::H5Object& object, std::string_view name,

@@ -314,10 +314,11 @@ SweepResult run_sweep(const JobDesc& job, std::shared_ptr<const Model> model, in
   result.threads = threads;
   std::mutex progress_mutex;
   int done = 0;
-  auto report = [&](double rpm) {
+  auto report = [&](int k) {
+    if (hooks.speed_done) hooks.speed_done(k, result.speeds[k]);
     if (!hooks.progress) return;
     std::lock_guard<std::mutex> lock(progress_mutex);
-    hooks.progress(++done, total, rpm);
+    hooks.progress(++done, total, speeds[k]);
   };
   auto cancelled = [&] { return hooks.cancel && hooks.cancel->load(); };
 
@@ -341,7 +342,7 @@ SweepResult run_sweep(const JobDesc& job, std::shared_ptr<const Model> model, in
         result.warnings.push_back("speed " + std::to_string(speeds[k]) +
                                   " rpm did not complete: the next speed starts cold");
       }
-      report(speeds[k]);
+      report(k);
     }
   } else {
     std::atomic<int> next{0};
@@ -349,7 +350,7 @@ SweepResult run_sweep(const JobDesc& job, std::shared_ptr<const Model> model, in
       for (int k = next++; k < total; k = next++) {
         if (cancelled()) break;
         result.speeds[k] = run_speed(job, *model, speeds[k], nullptr, hooks.cancel);
-        report(speeds[k]);
+        report(k);
       }
     };
     std::vector<std::thread> pool;

@@ -49,6 +49,9 @@ struct SweepHooks {
   const std::atomic<bool>* cancel = nullptr;
   // Called from worker threads (serialise inside if needed): speeds done, total, last speed.
   std::function<void(int done, int total, double last_rpm)> progress;
+  // Called from worker threads as each speed finishes, before `progress`, with the speed's
+  // index in the job's order (the server persists partial results from it).
+  std::function<void(int index, const SpeedResult& speed)> speed_done;
 };
 
 // Runs every speed of `job` with `model` (compiled from job.scene). threads <= 0: one per core.

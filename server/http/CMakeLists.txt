@@ -14,6 +14,40 @@ add_custom_command(
   COMMENT "Embedding api/openapi.json"
   VERBATIM)
 
+# The bundled examples (GET /v1/examples) and the dashboard (GET /) are compiled in too.
+file(GLOB _rotordem_examples CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/api/examples/*.json)
+set(_rotordem_examples_cc ${CMAKE_CURRENT_BINARY_DIR}/example_files.cc)
+add_custom_command(
+  OUTPUT ${_rotordem_examples_cc}
+  COMMAND ${CMAKE_COMMAND} -DDIR=${PROJECT_SOURCE_DIR}/api/examples
+          -DOUTPUT=${_rotordem_examples_cc} -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_examples.cmake
+  DEPENDS ${_rotordem_examples} ${CMAKE_CURRENT_SOURCE_DIR}/embed_examples.cmake
+          ${CMAKE_CURRENT_SOURCE_DIR}/embed_files.cmake
+  COMMENT "Embedding api/examples"
+  VERBATIM)
+
+# The dashboard: clients/dashboard (npm ci of its package-lock.json in the build tree, uPlot),
+# embedded; without npm the build succeeds and GET / says why there is no dashboard.
+find_program(ROTORDEM_NPM npm)
+if(NOT ROTORDEM_NPM)
+  message(STATUS "npm not found: rotordem is built without its dashboard (GET / says so)")
+endif()
+set(_rotordem_dashboard_dir ${PROJECT_SOURCE_DIR}/clients/dashboard)
+set(_rotordem_dashboard_cc ${CMAKE_CURRENT_BINARY_DIR}/dashboard_files.cc)
+add_custom_command(
+  OUTPUT ${_rotordem_dashboard_cc}
+  COMMAND ${CMAKE_COMMAND} -DSOURCE=${_rotordem_dashboard_dir}
+          -DWORK=${PROJECT_BINARY_DIR}/dashboard -DNPM=${ROTORDEM_NPM}
+          -DOUTPUT=${_rotordem_dashboard_cc} -P ${CMAKE_CURRENT_SOURCE_DIR}/build_dashboard.cmake
+  DEPENDS ${_rotordem_dashboard_dir}/package-lock.json ${_rotordem_dashboard_dir}/src/index.html
+          ${_rotordem_dashboard_dir}/src/app.js ${_rotordem_dashboard_dir}/src/app.css
+          ${CMAKE_CURRENT_SOURCE_DIR}/build_dashboard.cmake
+          ${CMAKE_CURRENT_SOURCE_DIR}/embed_files.cmake
+  COMMENT "Building the dashboard's assets (clients/dashboard)"
+  VERBATIM)
+
+find_package(ZLIB REQUIRED)
+
 add_library(rotordem_server STATIC
   config.cc
   healthcheck.cc
@@ -28,7 +62,11 @@ add_library(rotordem_server STATIC
   serve.cc
   session.cc
   worker_pool.cc
+  gzip.cc
+  router_live.cc
   ${_rotordem_openapi_cc}
+  ${_rotordem_examples_cc}
+  ${_rotordem_dashboard_cc}
 )
 target_include_directories(rotordem_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(rotordem_server SYSTEM PRIVATE ${Boost_INCLUDE_DIRS}
@@ -43,4 +81,4 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_G
 endif()
 target_link_libraries(rotordem_server
   PUBLIC rotordem_api rotordem_core
-  PRIVATE Boost::headers SQLite::SQLite3 Threads::Threads rotordem_warnings)
+  PRIVATE Boost::headers SQLite::SQLite3 ZLIB::ZLIB Threads::Threads rotordem_warnings)

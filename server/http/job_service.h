@@ -57,6 +57,9 @@ class JobService {
                std::int64_t offset) {
     return store_.list(states, limit, cursor, offset);
   }
+  std::vector<SpeedSummary> speed_summaries(const std::string& id, int since, SpeedColumn column) {
+    return store_.speed_summaries(id, since, column);
+  }
   CancelResult cancel(const std::string& id);
   RemoveOutcome remove(const std::string& id);  // the record, then the job's files
 

@@ -49,6 +49,15 @@ CREATE TABLE IF NOT EXISTS jobs (
   result_bytes INTEGER NOT NULL DEFAULT 0
 );
 CREATE INDEX IF NOT EXISTS jobs_by_state ON jobs(state, seq);
+CREATE TABLE IF NOT EXISTS speed_summaries (
+  job_id TEXT NOT NULL,
+  done_seq INTEGER NOT NULL,
+  speed_index INTEGER NOT NULL,
+  full TEXT NOT NULL,
+  bifurcation TEXT NOT NULL,
+  summary TEXT NOT NULL,
+  PRIMARY KEY (job_id, done_seq)
+) WITHOUT ROWID;
 )sql";
 
 constexpr const char* kColumns =
@@ -320,7 +329,63 @@ bool JobStore::mark_running(const std::string& id, int speeds_total) {
               "current_speed_rpm = NULL, last_speed_rpm = NULL, eta_s = NULL "
               "WHERE id = ?3 AND state = 'queued'");
   s.bind(1, now_ms()).bind(2, speeds_total).bind(3, id);
+  if (s.run() != 1) return false;
+  // A run that starts again (after a drain or a crash) recomputes every speed.
+  Statement clear(db_, "DELETE FROM speed_summaries WHERE job_id = ?");
+  clear.bind(1, id);
+  clear.run();
+  return true;
+}
+
+bool JobStore::add_speed_summary(const std::string& id, const SpeedSummary& speed) {
+  const std::lock_guard lock(mutex_);
+  Statement s(db_,
+              "INSERT OR REPLACE INTO speed_summaries (job_id, done_seq, speed_index, full, "
+              "bifurcation, summary) SELECT ?1, ?2, ?3, ?4, ?5, ?6 WHERE EXISTS (SELECT 1 FROM "
+              "jobs WHERE id = ?1 AND state IN ('running', 'cancelling'))");
+  s.bind(1, id).bind(2, speed.done_seq).bind(3, speed.speed_index).bind(4, speed.full_json);
+  s.bind(5, speed.bifurcation_json).bind(6, speed.summary_json);
   return s.run() == 1;
+}
+
+std::vector<SpeedSummary> JobStore::speed_summaries(const std::string& id, int since,
+                                                    SpeedColumn column) {
+  const char* name = "full";
+  switch (column) {
+    case SpeedColumn::full:
+      name = "full";
+      break;
+    case SpeedColumn::bifurcation:
+      name = "bifurcation";
+      break;
+    case SpeedColumn::summary:
+      name = "summary";
+      break;
+  }
+  const std::lock_guard lock(mutex_);
+  Statement s(db_, std::string("SELECT done_seq, speed_index, ") + name +
+                       " FROM speed_summaries WHERE job_id = ? AND done_seq > ? ORDER BY done_seq");
+  s.bind(1, id).bind(2, since);
+  std::vector<SpeedSummary> speeds;
+  while (s.step()) {
+    SpeedSummary speed;
+    speed.done_seq = static_cast<int>(s.integer(0));
+    speed.speed_index = static_cast<int>(s.integer(1));
+    std::string text = s.text(2);
+    switch (column) {
+      case SpeedColumn::full:
+        speed.full_json = std::move(text);
+        break;
+      case SpeedColumn::bifurcation:
+        speed.bifurcation_json = std::move(text);
+        break;
+      case SpeedColumn::summary:
+        speed.summary_json = std::move(text);
+        break;
+    }
+    speeds.push_back(std::move(speed));
+  }
+  return speeds;
 }
 
 void JobStore::set_progress(const std::string& id, const JobProgress& p) {
@@ -413,7 +478,12 @@ RemoveOutcome JobStore::remove(const std::string& id) {
               "DELETE FROM jobs WHERE id = ? AND state IN ('succeeded', 'failed', "
               "'cancelled')");
   s.bind(1, id);
-  if (s.run() == 1) return RemoveOutcome::removed;
+  if (s.run() == 1) {
+    Statement speeds(db_, "DELETE FROM speed_summaries WHERE job_id = ?");
+    speeds.bind(1, id);
+    speeds.run();
+    return RemoveOutcome::removed;
+  }
   Statement exists(db_, "SELECT 1 FROM jobs WHERE id = ?");
   exists.bind(1, id);
   return exists.step() ? RemoveOutcome::not_finished : RemoveOutcome::not_found;

@@ -85,6 +85,18 @@ struct JobOutcome {
   std::optional<int> speeds_done;  // final progress when known
 };
 
+// A finished speed of a job, stored as it finishes (GET /v1/jobs/{id}/speeds serves them while
+// the job runs): its entry of the result's `speeds` (api::speed_summary_json) as JSON text, in
+// the three views of result_files.h (stored apart so that a request parses nothing).
+struct SpeedSummary {
+  int done_seq = 0;     // 1, 2, ...: the order in which the speeds finished (the `since` cursor)
+  int speed_index = 0;  // position in the job's list of speeds
+  std::string full_json;
+  std::string bifurcation_json;  // Poincare points of the observed element only
+  std::string summary_json;      // no Poincare points
+};
+enum class SpeedColumn { full, bifurcation, summary };
+
 enum class CancelOutcome { not_found, cancelled, cancelling, finished };
 enum class RemoveOutcome { removed, not_found, not_finished };
 
@@ -112,17 +124,23 @@ class JobStore {
   std::map<JobState, std::int64_t> count_by_state();
   bool ping();
 
-  // queued -> running (attempts + 1, started now, progress reset). False if not queued.
+  // queued -> running (attempts + 1, started now, progress and stored speeds reset). False if
+  // not queued.
   bool mark_running(const std::string& id, int speeds_total);
   // While running or cancelling.
   void set_progress(const std::string& id, const JobProgress& progress);
+  // Stores a finished speed of a running (or cancelling) job; false (nothing stored) otherwise.
+  bool add_speed_summary(const std::string& id, const SpeedSummary& speed);
+  // The job's stored speeds with done_seq > since, in done_seq order, with only `column` read
+  // (into the member of that name).
+  std::vector<SpeedSummary> speed_summaries(const std::string& id, int since, SpeedColumn column);
   // running | cancelling -> outcome.state. False if the job was in neither state.
   bool finish(const std::string& id, const JobOutcome& outcome);
   // Drain: running -> queued (started cleared); cancelling -> cancelled. False otherwise.
   bool requeue(const std::string& id);
   // queued -> cancelled; running -> cancelling; cancelling/cancelled unchanged.
   CancelOutcome cancel(const std::string& id);
-  // Deletes a finished job's record.
+  // Deletes a finished job's record (and its stored speeds).
   RemoveOutcome remove(const std::string& id);
   // At start-up: running -> queued (or failed once max_attempts runs were interrupted);
   // cancelling -> cancelled; returns what is queued.

@@ -16,6 +16,8 @@
 #include <vector>
 
 #include "api/result_hdf5.h"
+#include "server/http/gzip.h"
+#include "server/http/problem.h"
 
 namespace rotordem::server {
 
@@ -233,16 +235,85 @@ json result_document(const std::string& id, const json& summary) {
   document["links"] = {{"job", base}, {"hdf5", base + "/result.h5"}};
   if (!document.contains("speeds") || !document["speeds"].is_array()) return document;
   json& speeds = document["speeds"];
-  for (std::size_t k = 0; k < speeds.size(); ++k) {
-    const std::string speed = base + "/speeds/" + std::to_string(k);
-    speeds[k]["index"] = k;
-    json links = json::object();
-    for (const core::SeriesInfo& info : core::kSeries) {
-      links[std::string(info.link)] = speed + "/" + std::string(info.path_segment);
-    }
-    speeds[k]["links"] = std::move(links);
-  }
+  for (std::size_t k = 0; k < speeds.size(); ++k) add_speed_links(speeds[k], id, k);
   return document;
+}
+
+void add_speed_links(json& speed, const std::string& id, std::size_t k) {
+  const std::string base = "/v1/jobs/" + id + "/speeds/" + std::to_string(k);
+  speed["index"] = k;
+  json links = json::object();
+  for (const core::SeriesInfo& info : core::kSeries) {
+    links[std::string(info.link)] = base + "/" + std::string(info.path_segment);
+  }
+  speed["links"] = std::move(links);
+}
+
+std::optional<ResultView> parse_result_view(std::string_view text) {
+  for (const ResultView v : {ResultView::full, ResultView::bifurcation, ResultView::summary}) {
+    if (to_string(v) == text) return v;
+  }
+  return std::nullopt;
+}
+
+std::string_view to_string(ResultView view) {
+  switch (view) {
+    case ResultView::full:
+      return "full";
+    case ResultView::bifurcation:
+      return "bifurcation";
+    case ResultView::summary:
+      return "summary";
+  }
+  return "full";
+}
+
+void apply_view(json& speed, ResultView view) {
+  if (!speed.is_object()) return;
+  switch (view) {
+    case ResultView::full:
+      return;
+    case ResultView::bifurcation: {
+      const auto observed = speed.find("observed_element");
+      const auto poincare = speed.find("poincare");
+      if (poincare == speed.end() || !poincare->is_object()) return;
+      json kept = json::object();
+      if (observed != speed.end() && observed->is_string() &&
+          poincare->contains(observed->get<std::string>())) {
+        kept[observed->get<std::string>()] = (*poincare)[observed->get<std::string>()];
+      }
+      *poincare = std::move(kept);
+      return;
+    }
+    case ResultView::summary:
+      speed.erase("poincare");
+      return;
+  }
+}
+
+std::string result_file_name(ResultView view) {
+  switch (view) {
+    case ResultView::full:
+      return std::string(kSummaryFileName);
+    case ResultView::bifurcation:
+    case ResultView::summary:
+      return "summary-" + std::string(to_string(view)) + ".json";
+  }
+  return std::string(kSummaryFileName);
+}
+
+void write_result_documents(const fs::path& directory, const json& document) {
+  for (const ResultView view : {ResultView::bifurcation, ResultView::summary, ResultView::full}) {
+    json d = document;
+    if (d.contains("speeds") && d["speeds"].is_array()) {
+      for (json& speed : d["speeds"]) apply_view(speed, view);
+    }
+    const std::string text = json_text(d);
+    // The .gz first: a summary.json on disk means every file of the result is there.
+    write_file_durably(directory / (result_file_name(view) + std::string(kGzipSuffix)),
+                       gzip_compress(text));
+    write_file_durably(directory / result_file_name(view), text);
+  }
 }
 
 std::optional<SeriesKind> parse_series_kind(std::string_view segment) {

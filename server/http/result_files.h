@@ -2,6 +2,7 @@
 //
 //   result.h5     the whole job (api::write_sweep_hdf5: /runs/<k>/... per speed, /sweep)
 //   summary.json  GET /v1/jobs/{id}/result: api::sweep_summary_json plus links to the series
+//   summary-bifurcation.json, summary-summary.json  the other views (ResultView); *.gz: gzip
 //
 // Series slices are hyperslab reads of /runs/<k>/<group>/<name>/<column> for every series of
 // the registry (core/run/series.h: the URL segment, the HDF5 group, the result links):
@@ -24,6 +25,7 @@ namespace rotordem::server {
 
 inline constexpr std::string_view kResultFileName = "result.h5";
 inline constexpr std::string_view kSummaryFileName = "summary.json";
+inline constexpr std::string_view kGzipSuffix = ".gz";
 
 std::filesystem::path job_directory(const std::filesystem::path& jobs_dir, const std::string& id);
 
@@ -40,6 +42,26 @@ int remove_stale_files(const std::filesystem::path& jobs_dir,
 // The document served by GET /v1/jobs/{id}/result: api::sweep_summary_json with the job's id,
 // and in each speed its index and the links to its series.
 nlohmann::json result_document(const std::string& id, const nlohmann::json& summary);
+
+// Views of a result (?view= on GET .../result and .../speeds): each speed's entry
+//   full         as api::sweep_summary_json writes it (the Poincare points of every element)
+//   bifurcation  the Poincare points of the observed element only (what a bifurcation diagram
+//                plots: a few times smaller than full)
+//   summary      no Poincare points (regime, period, evidence, run summary: a few KB a speed)
+enum class ResultView { full, bifurcation, summary };
+std::optional<ResultView> parse_result_view(std::string_view text);
+std::string_view to_string(ResultView view);
+// A speed's entry of the full result in `view`.
+void apply_view(nlohmann::json& speed, ResultView view);
+// The file of a finished job's result document in `view` (summary.json is the full one).
+std::string result_file_name(ResultView view);
+
+// Writes the result document in every view (result_file_name) and each one's gzip-encoded form
+// (+ kGzipSuffix, served as it is to a client that accepts gzip) into `directory`, durably.
+void write_result_documents(const std::filesystem::path& directory, const nlohmann::json& document);
+
+// The `index` and `links` (to the series) of speed k of job `id`, as in result_document.
+void add_speed_links(nlohmann::json& speed, const std::string& id, std::size_t k);
 
 using core::SeriesKind;
 std::optional<SeriesKind> parse_series_kind(std::string_view path_segment);

@@ -7,6 +7,8 @@
 #include <set>
 
 #include "api/version.h"
+#include "server/http/router_context.h"
+#include "server/http/gzip.h"
 #include "server/http/log.h"
 #include "server/http/result_files.h"
 
@@ -140,17 +142,6 @@ std::string verb_name(http::verb v) { return std::string(http::to_string(v)); }
 
 }  // namespace
 
-struct Router::Context {
-  const Request& request;
-  std::string path;
-  std::vector<std::pair<std::string, std::string>> query;
-  std::map<std::string, std::string> params;  // "{id}" -> value
-  std::string route;
-
-  const std::string& param(const std::string& name) const { return params.at(name); }
-  bool head() const { return request.method() == http::verb::head; }
-};
-
 Router::Router(JobService& jobs, Metrics& metrics, const ServerConfig& config)
     : jobs_(jobs), metrics_(metrics), config_(config) {
   const auto route = [&](std::string pattern, std::vector<std::pair<http::verb, Handler>> m) {
@@ -179,6 +170,13 @@ Router::Router(JobService& jobs, Metrics& metrics, const ServerConfig& config)
   route("/v1/jobs/{id}/result", {{V::get, &Router::result}});
   route("/v1/jobs/{id}/result.h5", {{V::get, &Router::result_h5}});
   route("/v1/jobs/{id}/speeds/{k}/{series}", {{V::get, &Router::series}});
+  // router_live.cc: partial results, the bundled examples, the dashboard.
+  route("/v1/jobs/{id}/speeds", {{V::get, &Router::speeds}});
+  route("/v1/jobs/{id}/document", {{V::get, &Router::job_document}});
+  route("/v1/examples", {{V::get, &Router::examples}});
+  route("/v1/examples/{name}", {{V::get, &Router::example}});
+  route("/", {{V::get, &Router::dashboard_index}});
+  route("/dashboard/{file}", {{V::get, &Router::dashboard_file}});
 }
 
 Reply Router::handle(const Request& request) const {
@@ -315,11 +313,17 @@ Reply Router::problem_reply(const Context& c, const Problem& problem) const {
 }
 
 Reply Router::json_reply(const Context& c, http::status status, const json& body) const {
+  return bytes_reply(c, status, json_text(body), kJson);
+}
+
+Reply Router::bytes_reply(const Context& c, http::status status, std::string text,
+                          std::string_view content_type) const {
   Reply reply;
   reply.route = c.route;
-  std::string text = json_text(body);
   if (status == http::status::ok && c.request.method() != http::verb::post) {
-    const std::string etag = strong_etag(text);
+    const bool gzip =
+        text.size() >= kGzipMinBytes && accepts_gzip(c.header(http::field::accept_encoding));
+    const std::string etag = gzip ? gzip_etag(strong_etag(text)) : strong_etag(text);
     const auto inm = c.request.find(http::field::if_none_match);
     if (inm != c.request.end() && none_match(inm->value(), etag)) {
       StringResponse res = respond(c, http::status::not_modified, {}, kJson);
@@ -327,16 +331,20 @@ Reply Router::json_reply(const Context& c, http::status status, const json& body
       res.erase(http::field::content_length);
       res.set(http::field::etag, etag);
       res.set(http::field::cache_control, "no-cache");
+      res.set(http::field::vary, "Accept-Encoding");
       reply.message = std::move(res);
       return reply;
     }
-    StringResponse res = respond(c, status, std::move(text), kJson);
+    StringResponse res = respond(
+        c, status, gzip ? gzip_compress(text, kGzipLevelResponse) : std::move(text), content_type);
+    if (gzip) res.set(http::field::content_encoding, "gzip");
     res.set(http::field::etag, etag);
     res.set(http::field::cache_control, "no-cache");
+    res.set(http::field::vary, "Accept-Encoding");
     reply.message = std::move(res);
     return reply;
   }
-  StringResponse res = respond(c, status, std::move(text), kJson);
+  StringResponse res = respond(c, status, std::move(text), content_type);
   res.set(http::field::cache_control, "no-store");
   reply.message = std::move(res);
   return reply;
@@ -625,8 +633,7 @@ Reply Router::cancel(const Context& c) const {
 Reply Router::result(const Context& c) const {
   auto found = find_job(c, true);
   if (auto* reply = std::get_if<Reply>(&found)) return std::move(*reply);
-  const JobRecord& job = std::get<JobRecord>(found);
-  return file_reply(c, jobs_.job_dir(job.id) / kSummaryFileName, kJson, {}, false);
+  return result_document_reply(c, std::get<JobRecord>(found));
 }
 
 Reply Router::result_h5(const Context& c) const {

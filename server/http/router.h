@@ -8,6 +8,9 @@
 //   POST /v1/jobs/{id}/cancel
 //   GET  /v1/jobs/{id}/result          GET /v1/jobs/{id}/result.h5
 //   GET  /v1/jobs/{id}/speeds/{k}/{series}   (every series of core/run/series.h)
+//   GET  /v1/jobs/{id}/speeds?since=N  (the speeds finished so far, while the job runs)
+//   GET  /v1/jobs/{id}/document        (the job document as submitted)
+//   GET  /v1/examples  /v1/examples/{name}   GET /  /dashboard/{file}  (router_live.cc)
 // JSON GET responses carry a strong ETag (a hash of the bytes) and answer If-None-Match with
 // 304, so a polling dashboard transfers nothing while a job does not change.
 #pragma once
@@ -62,10 +65,21 @@ class Router {
   Reply result(const Context& c) const;
   Reply result_h5(const Context& c) const;
   Reply series(const Context& c) const;
+  // router_live.cc
+  Reply speeds(const Context& c) const;
+  Reply job_document(const Context& c) const;
+  Reply result_document_reply(const Context& c, const JobRecord& job) const;
+  Reply examples(const Context& c) const;
+  Reply example(const Context& c) const;
+  Reply dashboard_index(const Context& c) const;
+  Reply dashboard_file(const Context& c) const;
 
   StringResponse respond(const Context& c, http::status status, std::string body,
                          std::string_view content_type) const;
   Reply json_reply(const Context& c, http::status status, const nlohmann::json& body) const;
+  // A 200 GET with a strong ETag (304 on If-None-Match), gzip-encoded when accepted.
+  Reply bytes_reply(const Context& c, http::status status, std::string body,
+                    std::string_view content_type) const;
   Reply problem_reply(const Context& c, const Problem& problem) const;
   Reply file_reply(const Context& c, const std::filesystem::path& file,
                    std::string_view content_type, const std::string& disposition,

@@ -155,6 +155,28 @@ void WorkerPool::run_one(const std::string& id, RunningJob& running) {
         log_line("job " + id + ": progress not recorded: " + e.what());
       }
     };
+    // Each finished speed is stored at once, so GET /v1/jobs/{id}/speeds shows it while the
+    // job runs. The JSON is made outside the lock; the lock keeps done_seq in finishing order.
+    std::mutex speeds_mutex;
+    int speeds_stored = 0;
+    hooks.speed_done = [&](int index, const core::SpeedResult& speed) {
+      if (speed.run.status == core::RunStatus::cancelled) return;  // stopped part-way: no result
+      SpeedSummary summary;
+      summary.speed_index = index;
+      json entry = api::speed_summary_json(speed);
+      summary.full_json = json_text(entry);
+      apply_view(entry, ResultView::bifurcation);
+      summary.bifurcation_json = json_text(entry);
+      apply_view(entry, ResultView::summary);
+      summary.summary_json = json_text(entry);
+      const std::lock_guard lock(speeds_mutex);
+      summary.done_seq = speeds_stored + 1;
+      try {
+        if (store_.add_speed_summary(id, summary)) ++speeds_stored;
+      } catch (const std::exception& e) {
+        log_line("job " + id + ": speed " + std::to_string(index) + " not stored: " + e.what());
+      }
+    };
     result = core::run_sweep(job, loaded.model, config_.threads_per_job, hooks);
     outcome.steps = total_steps(result);
     metrics_.add_steps(outcome.steps);
@@ -171,8 +193,8 @@ void WorkerPool::run_one(const std::string& id, RunningJob& running) {
       fs::create_directories(directory);
       const fs::path result_file = directory / kResultFileName;
       api::write_sweep_hdf5(result_file.string(), json::parse(record->document), job, result);
-      write_file_durably(directory / kSummaryFileName,
-                         json_text(result_document(id, api::sweep_summary_json(job, result))));
+      write_result_documents(directory,
+                             result_document(id, api::sweep_summary_json(job, result)));
       outcome.state = JobState::succeeded;
       outcome.result_bytes = static_cast<std::int64_t>(fs::file_size(result_file));
       outcome.speeds_done = total;

@@ -38,10 +38,33 @@ if(ROTORDEM_TEST_PYTHON)
   set_tests_properties(api_schema_examples PROPERTIES SKIP_RETURN_CODE 77 LABELS unit)
 
   set(_rotordem_h5_sample ${CMAKE_CURRENT_BINARY_DIR}/api_h5_sample.h5)
-  add_test(NAME api_hdf5_sample_write COMMAND api_h5_sample ${_rotordem_h5_sample})
+  set(_rotordem_h5_sweep_sample ${CMAKE_CURRENT_BINARY_DIR}/api_h5_sweep_sample.h5)
+  add_test(NAME api_hdf5_sample_write
+    COMMAND api_h5_sample ${_rotordem_h5_sample} ${_rotordem_h5_sweep_sample})
   set_tests_properties(api_hdf5_sample_write PROPERTIES FIXTURES_SETUP api_h5_sample LABELS unit)
   add_test(NAME api_hdf5_h5py
     COMMAND ${ROTORDEM_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_h5.py ${_rotordem_h5_sample})
   set_tests_properties(api_hdf5_h5py PROPERTIES FIXTURES_REQUIRED api_h5_sample
     SKIP_RETURN_CODE 77 LABELS unit)
+
+  # The layout document against the files (both ways), UDUNITS-2 units (libudunits2), and
+  # xarray opening the groups with named dimensions (python3-xarray, python3-h5netcdf).
+  foreach(_mode layout udunits xarray)
+    set(_args ${_rotordem_h5_sample} ${_rotordem_h5_sweep_sample})
+    if(_mode STREQUAL "layout")
+      list(PREPEND _args ${PROJECT_SOURCE_DIR}/api/HDF5_LAYOUT.md)
+    endif()
+    add_test(NAME api_hdf5_${_mode}
+      COMMAND ${ROTORDEM_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_h5_conventions.py
+              ${_mode} ${_args})
+    set_tests_properties(api_hdf5_${_mode} PROPERTIES FIXTURES_REQUIRED api_h5_sample
+      SKIP_RETURN_CODE 77 LABELS unit)
+  endforeach()
+
+  # clients/plot_sweep.py on the synthetic sweep (HDF5 and JSON) and on wrong inputs.
+  add_test(NAME plot_sweep
+    COMMAND ${ROTORDEM_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_plot_sweep.py
+            ${PROJECT_SOURCE_DIR}/clients/plot_sweep.py ${_rotordem_h5_sweep_sample})
+  set_tests_properties(plot_sweep PROPERTIES FIXTURES_REQUIRED api_h5_sample
+    SKIP_RETURN_CODE 77 TIMEOUT 180 LABELS unit)
 endif()

@@ -19,10 +19,11 @@ except ImportError:
 SERIES_SAMPLES = 5000   # tests/api/synthetic_result.h: kSeriesSamples
 POINCARE_SAMPLES = 64   # kPoincareSamples
 ORBIT_AMPLITUDE = 1.0e-4  # kOrbitAmplitude [m]: x(t = 0)
-UNITS = {"t": "s", "x": "m", "y": "m", "vx": "m/s", "vy": "m/s",
-         "normal_force": "N", "tangential_force": "N", "penetration": "m", "phase": "-",
-         "force_x": "N", "force_y": "N", "eccentricity": "-"}
-COLUMNS = {"orbit": ["t", "x", "y", "vx", "vy"],
+UNITS = {"t": "s", "x": "m", "y": "m", "vx": "m/s", "vy": "m/s", "spin_angle": "rad",
+         "spin_rate": "rad/s",
+         "normal_force": "N", "tangential_force": "N", "penetration": "m", "phase": "1",
+         "force_x": "N", "force_y": "N", "eccentricity": "1"}
+COLUMNS = {"orbit": ["t", "x", "y", "vx", "vy", "spin_angle", "spin_rate"],
            "poincare": ["t", "x", "y", "vx", "vy"],
            "contacts": ["t", "normal_force", "tangential_force", "penetration", "phase"],
            "bearings": ["t", "force_x", "force_y", "eccentricity"]}
@@ -45,15 +46,18 @@ def as_str(value):
 def main(path):
     with h5py.File(path, "r") as f:
         check(as_str(f.attrs["format"]) == "rotordem-results", "file attribute format")
-        check(int(f.attrs["format_version"]) == 1, "file attribute format_version")
+        check(int(f.attrs["format_version"]) == 2, "file attribute format_version")
         for name in ("rotordem_version", "created"):
             check(as_str(f.attrs[name]) != "", f"file attribute {name}")
         scene = json.loads(as_str(f["scene"][()]))
         check(scene["name"] == "synthetic" and len(scene["elements"]) == 2, "/scene content")
 
         def visit(name, obj):
+            # Numeric datasets carry units, text has none; q/v/v_half mix m and rad (comment).
             if isinstance(obj, h5py.Dataset):
-                check("units" in obj.attrs, f"/{name} has no units attribute")
+                check("long_name" in obj.attrs, f"/{name} has no long_name attribute")
+                if obj.dtype.kind in "fiu" and "comment" not in obj.attrs:
+                    check("units" in obj.attrs, f"/{name} has no units attribute")
         f.visititems(visit)
 
         run = f["runs/0"]

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <set>
 #include <regex>
 #include <stdexcept>
 #include <string>
@@ -26,7 +27,8 @@ using testing::synthetic_result;
 using testing::synthetic_scene;
 using testing::TempDir;
 
-// The units every dataset name must carry (independent of the writer's own tables).
+// The UDUNITS-2 units every numeric dataset name must carry (independent of the writer's own
+// tables); text datasets have none.
 const std::map<std::string, std::string> kUnits = {{"t", "s"},
                                                    {"x", "m"},
                                                    {"y", "m"},
@@ -37,20 +39,19 @@ const std::map<std::string, std::string> kUnits = {{"t", "s"},
                                                    {"normal_force", "N"},
                                                    {"tangential_force", "N"},
                                                    {"penetration", "m"},
-                                                   {"phase", "-"},
+                                                   {"phase", "1"},
                                                    {"force_x", "N"},
                                                    {"force_y", "N"},
-                                                   {"eccentricity", "-"},
+                                                   {"eccentricity", "1"},
                                                    {"max_radius", "m"},
                                                    {"min_x", "m"},
                                                    {"max_x", "m"},
                                                    {"min_y", "m"},
                                                    {"max_y", "m"},
-                                                   {"element", ""},
-                                                   {"warnings", ""},
-                                                   {"scene", ""},
                                                    {"contact_tangential_force", "N"},
-                                                   {"contact_in_contact", "-"}};
+                                                   {"contact_in_contact", "1"},
+                                                   {"dof", "1"},
+                                                   {"contact_pair", "1"}};
 
 std::string string_attribute(H5::H5Object& object, const std::string& name) {
   H5::Attribute attribute = object.openAttribute(name);
@@ -193,23 +194,32 @@ TEST_F(ResultHdf5, RunGroupHasTheDocumentedLayout) {
       (std::vector<std::int8_t>{1, 0}));
 }
 
-TEST_F(ResultHdf5, EveryDatasetHasItsUnits) {
+TEST_F(ResultHdf5, EveryDatasetHasItsUnitsAndLongName) {
   write_run_file(file_, synthetic_scene(), synthetic_result());
   H5::H5File file(file_.string(), H5F_ACC_RDONLY);
+  const std::set<std::string> text = {"scene", "warnings", "element"};
+  const std::set<std::string> mixed = {"q", "v", "v_half"};  // m and rad: a comment, no units
   int count = 0;
   for_each_dataset(file, "", [&](H5::DataSet& dataset, const std::string& path) {
     ++count;
-    ASSERT_TRUE(dataset.attrExists("units")) << path;
+    EXPECT_TRUE(dataset.attrExists("long_name")) << path;
     const std::string name = path.substr(path.rfind('/') + 1);
-    const std::string units = string_attribute(dataset, "units");
-    if (kUnits.contains(name)) {
-      EXPECT_EQ(units, kUnits.at(name)) << path;
+    if (text.contains(name)) {
+      EXPECT_FALSE(dataset.attrExists("units")) << path;
+    } else if (mixed.contains(name)) {
+      EXPECT_FALSE(dataset.attrExists("units")) << path;
+      EXPECT_TRUE(std::regex_search(string_attribute(dataset, "comment"),
+                                    std::regex("^mixed units")))
+          << path;
     } else {
-      EXPECT_TRUE(std::regex_search(units, std::regex("^SI per DOF"))) << path << ": " << units;
+      ASSERT_TRUE(dataset.attrExists("units")) << path;
+      ASSERT_TRUE(kUnits.contains(name)) << path;
+      EXPECT_EQ(string_attribute(dataset, "units"), kUnits.at(name)) << path;
     }
   });
-  // scene, warnings, orbit (7), poincare, contacts, bearings, extremes, final_state
-  constexpr int kDatasets = 1 + 1 + 7 + 5 + 5 + 4 + 6 + 5;
+  // scene, warnings, orbit (7), poincare, contacts, bearings, extremes, final_state (5 + the
+  // dof and contact_pair scales)
+  constexpr int kDatasets = 1 + 1 + 7 + 5 + 5 + 4 + 6 + 5 + 2;
   EXPECT_EQ(count, kDatasets);
 }
 

@@ -59,13 +59,7 @@ TEST(SeriesRegistry, OpenApiDocumentListsEverySeries) {
   EXPECT_TRUE(found) << "no {series} path parameter";
   const json& schemas = doc.at("components").at("schemas");
   EXPECT_EQ(as_set(schemas.at("SeriesSlice").at("properties").at("kind").at("enum")), segments());
-  const json& links = schemas.at("Result")
-                          .at("properties")
-                          .at("speeds")
-                          .at("items")
-                          .at("properties")
-                          .at("links")
-                          .at("properties");
+  const json& links = schemas.at("SpeedResult").at("properties").at("links").at("properties");
   for (const core::SeriesInfo& info : core::kSeries) {
     EXPECT_TRUE(links.contains(std::string(info.link))) << info.link;
   }

@@ -22,6 +22,7 @@ set(_rotordem_server_tests
   errors 120 0
   openapi 120 0
   series 120 0
+  live 180 1
   cli 120 0
   http_limits 120 1
   queue 180 1
@@ -42,3 +43,29 @@ add_test(NAME server_readme_examples
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples_test.sh $<TARGET_FILE:rotordem>
           ${PROJECT_SOURCE_DIR} ${ROTORDEM_SERVER_TEST_PYTHON})
 set_tests_properties(server_readme_examples PROPERTIES TIMEOUT 240 LABELS server)
+
+# The CLI's output on a terminal (a pseudo-terminal from util-linux's `script`) and elsewhere.
+add_test(NAME cli_tty COMMAND ${ROTORDEM_SERVER_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_tty.py)
+set_tests_properties(cli_tty PROPERTIES
+  ENVIRONMENT "ROTORDEM_BIN=$<TARGET_FILE:rotordem>;PYTHONDONTWRITEBYTECODE=1"
+  TIMEOUT 180 LABELS unit)
+
+# The Python client (clients/python) against a live server, and its offline pip install.
+set(_rotordem_client_dir ${PROJECT_SOURCE_DIR}/clients/python)
+add_test(NAME client_python
+  COMMAND ${ROTORDEM_SERVER_TEST_PYTHON} ${_rotordem_client_dir}/tests/test_client.py)
+set_tests_properties(client_python PROPERTIES
+  ENVIRONMENT "ROTORDEM_BIN=$<TARGET_FILE:rotordem>;PYTHONDONTWRITEBYTECODE=1"
+  TIMEOUT 240 LABELS server)
+add_test(NAME client_python_install
+  COMMAND ${ROTORDEM_SERVER_TEST_PYTHON} ${_rotordem_client_dir}/tests/test_install.py)
+set_tests_properties(client_python_install PROPERTIES
+  ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1" TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS unit)
+# Its type hints hold (mypy --strict; skipped when Debian's mypy is missing).
+find_program(ROTORDEM_MYPY mypy)
+if(ROTORDEM_MYPY)
+  add_test(NAME client_python_types
+    COMMAND ${ROTORDEM_MYPY} --strict --ignore-missing-imports --no-incremental
+            ${_rotordem_client_dir}/rotordem)
+  set_tests_properties(client_python_types PROPERTIES TIMEOUT 300 LABELS unit)
+endif()

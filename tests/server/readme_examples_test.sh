@@ -2,8 +2,8 @@
 # Runs the README's curl examples against a test server on a free loopback port: the fenced block
 # under "### Submit, poll, download" in README.md, line for line, with two substitutions only:
 # the server's address (http://127.0.0.1:8080 -> the test port) and the job (the bundled Adiletta
-# sweep cut to two speeds: the whole sweep runs for a minute). Then the output of every step is
-# checked: the 202 and the job id, the 304 on an unchanged ETag, the JSON summary and the HDF5
+# sweep cut to two speeds: the whole sweep runs for 20 s or more). Then the output of every step
+# is checked: the job id and the plain curl replay of it (200, not a second job), the 304 on an unchanged ETag, the JSON summary and the HDF5
 # files read back, the slice, the 409 of cancelling a finished job, the 204 of the delete. Also:
 # Idempotency-Key replays and an invalid job's problem. Bounded in time; the server is stopped
 # with SIGTERM (it must exit 0) or killed.
@@ -55,7 +55,11 @@ mkdir -p "$tmp/user"
 (cd "$tmp/user" && timeout 180 bash -euo pipefail "$tmp/readme_run.sh") > "$tmp/readme.out" 2>&1 \
   || fail "the README block failed: $(cat "$tmp/readme.out")"
 out="$tmp/readme.out"
-grep -q '^HTTP/1.1 202' "$out" || fail "no 202 from the plain curl submit: $(cat "$out")"
+# The plain curl submit repeats submit.sh's request with its Idempotency-Key: a replay, not a
+# second job.
+grep -q '^HTTP/1.1 200' "$out" || fail "no 200 replay from the plain curl submit: $(cat "$out")"
+grep -qi '^Idempotent-Replayed: true' "$out" || fail "the plain curl submit was not a replay: $(cat "$out")"
+[ "$(grep -c '^HTTP/1.1 202' "$out")" = 0 ] || fail "the README block queued the sweep twice: $(cat "$out")"
 grep -Eq '^[0-9a-f]{32}: succeeded, 2/2 speeds' "$out" || fail "poll.sh did not report success: $(cat "$out")"
 grep -qx '304' "$out" || fail "If-None-Match with the job's ETag was not a 304: $(cat "$out")"
 grep -qx '204' "$out" || fail "the delete was not a 204: $(cat "$out")"

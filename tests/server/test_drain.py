@@ -77,7 +77,10 @@ class DrainTest(ServerTest):
         self.assertEqual(s.wait(60), 0)
         state, started, attempts = stored(s)[job_id]
         self.assertEqual((state, attempts), ("succeeded", 1))
-        self.assertEqual(job_files(s, job_id), ["result.h5", "summary.json"])
+        self.assertEqual(job_files(s, job_id),
+                         ["result.h5", "summary-bifurcation.json", "summary-bifurcation.json.gz",
+                          "summary-summary.json", "summary-summary.json.gz", "summary.json",
+                          "summary.json.gz"])
 
     def test_second_signal_ends_the_grace(self):
         s = self.server("--workers", "1", "--drain-grace", "300")

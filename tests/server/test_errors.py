@@ -125,7 +125,8 @@ class ErrorsTest(SharedServerTest):
                            "not-found")
         self.assertProblem(self.s.get("/v2/jobs"), 404, "not-found")
         self.assertProblem(self.s.get("/v1/jobs/"), 404, "not-found")
-        self.assertProblem(self.s.get("/"), 404, "not-found")
+        self.assertProblem(self.s.get("//"), 404, "not-found")  # "/" is the dashboard
+        self.assertProblem(self.s.get("/dashboard/nope.js"), 404, "not-found")
         self.assertProblem(self.s.get("/v1/problems/nope"), 404, "not-found")
 
     def test_method_not_allowed(self):

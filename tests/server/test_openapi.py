@@ -18,7 +18,9 @@ ROUTES = {"/livez": {"get"}, "/readyz": {"get"}, "/metrics": {"get"},
           "/v1/openapi.json": {"get"}, "/v1/problems/{slug}": {"get"},
           "/v1/jobs": {"get", "post"}, "/v1/jobs/{id}": {"get", "delete"},
           "/v1/jobs/{id}/cancel": {"post"}, "/v1/jobs/{id}/result": {"get"},
-          "/v1/jobs/{id}/result.h5": {"get"}, "/v1/jobs/{id}/speeds/{k}/{series}": {"get"}}
+          "/v1/jobs/{id}/result.h5": {"get"}, "/v1/jobs/{id}/speeds/{k}/{series}": {"get"},
+          "/v1/jobs/{id}/speeds": {"get"}, "/v1/jobs/{id}/document": {"get"}, "/v1/examples": {"get"}, "/v1/examples/{name}": {"get"},
+          "/": {"get"}, "/dashboard/{file}": {"get"}}
 
 with open(os.path.join(harness.SOURCE_DIR, "api", "openapi.json")) as f:
     DOCUMENT = json.load(f)
@@ -64,6 +66,36 @@ class OpenApiTest(ServerTest):
             for name, schema in DOCUMENT["components"]["schemas"].items():
                 jsonschema.Draft202012Validator.check_schema(schema)
 
+    def test_job_schema_is_the_request_body(self):
+        """POST /v1/jobs takes the job schema itself (api/schema/job.schema.json, copied in by
+        api/tools/sync_openapi_job_schema.py), not a stub."""
+        import subprocess
+        import sys
+        tool = os.path.join(harness.SOURCE_DIR, "api", "tools", "sync_openapi_job_schema.py")
+        r = subprocess.run([sys.executable, tool, "--check"], capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        body = DOCUMENT["paths"]["/v1/jobs"]["post"]["requestBody"]["content"]["application/json"]
+        self.assertEqual(body["schema"], {"$ref": "#/components/schemas/JobDocument"})
+        self.assertFalse(DOCUMENT["components"]["schemas"]["JobDocument"]["additionalProperties"])
+        if jsonschema is None:
+            self.skipTest("python3-jsonschema is not installed")
+        with open(os.path.join(harness.EXAMPLES, "adiletta_sweep.json")) as f:
+            self.validate(json.load(f), "JobDocument")
+        with self.assertRaises(jsonschema.ValidationError):
+            self.validate({"name": "x", "scene": {}, "sweep": {}, "colour": 1}, "JobDocument")
+
+    def test_result_schemas_are_closed(self):
+        """Every object of the result documents lists its fields (additionalProperties false), so
+        validating a real response proves that no field is undocumented."""
+        for name in ("Result", "SpeedResult", "FinishedSpeed", "Evidence", "RunSummary",
+                     "SpectralComponent", "RubStats", "ElementExtremes", "Divergence",
+                     "PoincarePoints", "SpeedsPage", "Example", "ExampleList"):
+            schema = DOCUMENT["components"]["schemas"][name]
+            self.assertIs(schema.get("additionalProperties"), False, name)
+            for field, sub in schema["properties"].items():
+                self.assertTrue(sub.get("description") or "$ref" in sub or "allOf" in sub
+                                or field in ("links", "units", "view", "state"), (name, field))
+
     def validate(self, instance, schema_name):
         if jsonschema is None:
             self.skipTest("python3-jsonschema is not installed")
@@ -84,6 +116,12 @@ class OpenApiTest(ServerTest):
         self.validate(done, "Job")
         self.validate(s.get("/v1/jobs").json(), "JobList")
         self.validate(s.get("/v1/jobs/%s/result" % job_id).json(), "Result")
+        for view in ("full", "bifurcation", "summary"):
+            self.validate(s.get("/v1/jobs/%s/result?view=%s" % (job_id, view)).json(), "Result")
+            self.validate(s.get("/v1/jobs/%s/speeds?since=1&view=%s" % (job_id, view)).json(),
+                          "SpeedsPage")
+        self.validate(s.get("/v1/examples").json(), "ExampleList")
+        self.validate(s.get("/v1/jobs/%s/document" % job_id).json(), "JobDocument")
         for kind in ("orbit", "poincare", "contact-forces", "bearings"):
             self.validate(s.get("/v1/jobs/%s/speeds/0/%s?count=3" % (job_id, kind)).json(),
                           "SeriesSlice")

@@ -15,7 +15,8 @@ try:
 except ImportError:  # reported by the test that needs it
     h5py = None
 
-BEARING_UNITS = {"t": "s", "force_x": "N", "force_y": "N", "eccentricity": "-"}
+# Units as the HDF5 file stores them (UDUNITS-2: "1" for the dimensionless e/C).
+BEARING_UNITS = {"t": "s", "force_x": "N", "force_y": "N", "eccentricity": "1"}
 
 
 def every_output_job():
