@@ -5,6 +5,7 @@
 
 #include <set>
 #include <string>
+#include <vector>
 
 #include "api/result_json.h"
 #include "core/run/series.h"
@@ -62,6 +63,24 @@ TEST(SeriesRegistry, OpenApiDocumentListsEverySeries) {
   const json& links = schemas.at("SpeedResult").at("properties").at("links").at("properties");
   for (const core::SeriesInfo& info : core::kSeries) {
     EXPECT_TRUE(links.contains(std::string(info.link))) << info.link;
+  }
+  // Every other schema of per-speed series links (the speeds page has its own copy).
+  std::vector<const json*> stack = {&doc};
+  while (!stack.empty()) {
+    const json* node = stack.back();
+    stack.pop_back();
+    if (node->is_object()) {
+      const auto props = node->find("properties");
+      if (props != node->end() && props->is_object() && props->contains("orbit") &&
+          props->contains("poincare")) {
+        for (const core::SeriesInfo& info : core::kSeries) {
+          EXPECT_TRUE(props->contains(std::string(info.link))) << info.link;
+        }
+      }
+    }
+    if (node->is_structured()) {
+      for (const json& child : *node) stack.push_back(&child);
+    }
   }
 }
 
