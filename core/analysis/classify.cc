@@ -111,7 +111,7 @@ void decide_periodic(const PeriodResult& pr, Classification& out) {
       out.confidence -= 0.1;
       ev.notes.push_back(
           "no LLE to rule out a slowly decaying oscillatory transient "
-          "(docs/physics.md §5.1 pitfall i)");
+          "(physics.md §5.1 pitfall i)");
     } else if (*ev.lle >= kPeriodicLle) {
       out.confidence -= 0.3;
       ev.notes.push_back("LLE " + num(*ev.lle) + " /rev is not below " + num(kPeriodicLle) +
@@ -237,7 +237,7 @@ void decide_aperiodic(Classification& out) {
   out.regime = mean_vote > 0.0 ? kRegimeChaotic : kRegimeQuasiPeriodic;
   out.confidence = std::min(kUndecidedMaxConfidence, 0.5 + 0.5 * std::abs(mean_vote));
   std::string note =
-      "undecided band (docs/physics.md §5.2(d) rule not met): weighted vote " + num(mean_vote) + " from";
+      "undecided band (physics.md §5.2(d) rule not met): weighted vote " + num(mean_vote) + " from";
   if (ev.k) note += " K = " + num(*ev.k);
   if (ev.lle) note += ", LLE = " + num(*ev.lle) + " /rev";
   if (ev.on_closed_curve) note += *ev.on_closed_curve ? ", on a closed curve" : ", not on a curve";
