@@ -12,12 +12,21 @@ add_library(rotordem_core STATIC
   model/shaft_beam.cc
   model/shaft_reduction.cc
   model/workspace.cc
+  forces/bending.cc
   forces/dynamics.cc
+  forces/hertz_contact.cc
+  forces/oil_film.cc
+  forces/torsion.cc
+  forces/unbalance.cc
+  run/adaptive_step.cc
+  run/fixed_step.cc
   run/integrators/dopri5.cc
   run/integrators/integrator.cc
   run/integrators/leapfrog.cc
   run/integrators/rk4.cc
   run/integrators/select.cc
+  run/recorder.cc
+  run/run_loop.cc
   run/simulate.cc
   run/stability.cc
   study/floquet.cc

@@ -7,7 +7,7 @@
 //   GET  /v1/jobs/{id}                 DELETE /v1/jobs/{id}
 //   POST /v1/jobs/{id}/cancel
 //   GET  /v1/jobs/{id}/result          GET /v1/jobs/{id}/result.h5
-//   GET  /v1/jobs/{id}/speeds/{k}/{orbit|poincare|contact-forces}
+//   GET  /v1/jobs/{id}/speeds/{k}/{series}   (every series of core/run/series.h)
 //   GET  /v1/jobs/{id}/speeds?since=N  (the speeds finished so far, while the job runs)
 //   GET  /v1/jobs/{id}/document        (the job document as submitted)
 //   GET  /v1/examples  /v1/examples/{name}   GET /  /dashboard/{file}  (router_live.cc)
