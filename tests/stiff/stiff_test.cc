@@ -78,7 +78,7 @@ TEST_F(Stiff, JeffcottAmplitudeMatchesTheClosedForm) {
                                60.0, 8.0, "rotor");
   const RunResult r = core::simulate(*model, cfg);
   ASSERT_EQ(r.status, RunStatus::completed) << r.divergence.reason;
-  EXPECT_EQ(r.integrator, "bdf");
+  EXPECT_EQ(r.integrator, core::IntegratorKind::bdf);
   const double e = kMe / kM;
   const double expected =
       kR * kR / std::sqrt(std::pow(1.0 - kR * kR, 2) + std::pow(2.0 * kZeta * kR, 2));
@@ -90,8 +90,8 @@ TEST_F(Stiff, JeffcottAmplitudeMatchesTheClosedForm) {
 }
 
 // The heavy-journal rotor at 12000 rpm: BDF and dopri5, both tight, give the same Poincare
-// points; BDF at 1e-6 stays within what it is asked (run_implicit gives the solver 1/1000 of it
-// as the local tolerance: the global error accumulates over the revolution).
+// points; BDF at 1e-6 stays within what it is asked (run_implicit_steps gives the solver 1/1000
+// of it as the local tolerance: the global error accumulates over the revolution).
 TEST_F(Stiff, HeavyJournalRotorAgreesWithDopri5) {
   constexpr double kRpm = 12000.0, kDiscard = 30.0, kKeep = 4.0;
   constexpr double kAgreement = 1e-6;   // [C] BDF 1e-9 vs dopri5 1e-10
@@ -127,7 +127,7 @@ TEST_F(Stiff, AutomaticPicksBdfOnTheLightJournalRotor) {
   RunConfig cfg = poincare_run(IntegratorKind::automatic, 12000.0, 1e-6, 5.0, 2.0, "disk");
   const RunResult r = core::simulate(*model, cfg);
   ASSERT_EQ(r.status, RunStatus::completed) << r.divergence.reason;
-  EXPECT_EQ(r.integrator, "bdf") << r.integrator_reason;
+  EXPECT_EQ(r.integrator, core::IntegratorKind::bdf) << r.integrator_reason;
   EXPECT_NE(r.integrator_reason.find("fastest eigenvalue"), std::string::npos)
       << r.integrator_reason;
   core::set_stiff_solver_factory(nullptr, nullptr);
