@@ -14,6 +14,7 @@
 #include "api/result_hdf5.h"
 #include "api/result_json.h"
 #include "api/scene_json.h"
+#include "core/run/integrators/integrator.h"
 #include "core/run/simulate.h"
 #include "server/cli_args.h"
 #include "server/cli_commands.h"
@@ -201,7 +202,7 @@ int simulate_main(int argc, char** argv) {
   std::int64_t impacts = 0;
   for (const core::RubStats& r : result.rub) impacts += r.impacts;
   nlohmann::json line = {{"status", std::string(api::to_string(result.status))},
-                         {"integrator", result.integrator},
+                         {"integrator", core::integrator_name(result.integrator)},
                          {"integrator_reason", result.integrator_reason},
                          {"speed_rpm", result.speed_rpm},
                          {"steps", result.steps},

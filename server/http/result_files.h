@@ -4,7 +4,8 @@
 //   summary.json  GET /v1/jobs/{id}/result: api::sweep_summary_json plus links to the series
 //   summary-bifurcation.json, summary-summary.json  the other views (ResultView); *.gz: gzip
 //
-// Series slices are hyperslab reads of /runs/<k>/{orbit,poincare,contacts}/<name>/<column>:
+// Series slices are hyperslab reads of /runs/<k>/<group>/<name>/<column> for every series of
+// the registry (core/run/series.h: the URL segment, the HDF5 group, the result links):
 // only the selected samples are read, never a whole dataset. The HDF5 C++ API is not
 // thread-safe, so every read holds api::hdf5_mutex() (as the writers do).
 #pragma once
@@ -19,6 +20,7 @@
 #include <string_view>
 #include <variant>
 
+#include "core/run/series.h"
 #include "core/study/job.h"
 
 namespace rotordem::server {
@@ -63,9 +65,10 @@ void write_result_documents(const std::filesystem::path& directory, const nlohma
 // The `index` and `links` (to the series) of speed k of job `id`, as in result_document.
 void add_speed_links(nlohmann::json& speed, const std::string& id, std::size_t k);
 
-enum class SeriesKind { orbit, poincare, contact_forces };
+using core::SeriesKind;
 std::optional<SeriesKind> parse_series_kind(std::string_view path_segment);
 std::string_view to_string(SeriesKind kind);  // the path segment
+std::string series_segments();                // "orbit, poincare, ...": every path segment
 
 struct SliceRequest {
   SeriesKind kind = SeriesKind::orbit;

@@ -122,7 +122,7 @@ class OpenApiTest(ServerTest):
                           "SpeedsPage")
         self.validate(s.get("/v1/examples").json(), "ExampleList")
         self.validate(s.get("/v1/jobs/%s/document" % job_id).json(), "JobDocument")
-        for kind in ("orbit", "poincare", "contact-forces"):
+        for kind in ("orbit", "poincare", "contact-forces", "bearings"):
             self.validate(s.get("/v1/jobs/%s/speeds/0/%s?count=3" % (job_id, kind)).json(),
                           "SeriesSlice")
         self.validate(s.get("/readyz").json(), "Readiness")

@@ -11,8 +11,8 @@
 //     are coloured greedily from the interaction graph of the model),
 //   - the root functions that locate contact onsets and separations (the gap of every
 //     contact pair, FirstOrderSystem::roots),
-//   - the run loop (core/run/simulate.cc, run_implicit): sections and orbit samples come from
-//     the solver's dense output (the interpolating polynomial of its last step), so the
+//   - the run loop (core/run/implicit_step.cc, run_implicit_steps): sections and orbit samples
+//     come from the solver's dense output (the interpolating polynomial of its last step), so the
 //     Poincare map is sampled at exact times; rub statistics from accepted steps only, with
 //     each onset located by the root finder.
 // A solver library registers a factory (set_stiff_solver_factory) before runs start; the CLI
