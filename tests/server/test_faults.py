@@ -291,7 +291,10 @@ class DiskTest(ServerTest):
 
     def test_full_disk(self):
         s = self.disk_server()
-        self.assertEqual(s.get("/readyz").status, 200)
+        # Ready on the fresh disk (polled: once seen 503 right after start in a full parallel
+        # ctest run on a loaded machine, 200 in every run alone; the body says which check).
+        r = wait_ready(s, True)
+        self.assertEqual(r.status, 200, r.body)
         filler = fill(self.disk, 1 << 20)  # 1 MiB left
         r = wait_ready(s, False)
         p = self.assertProblem(r, 503, "not-ready")
