@@ -46,7 +46,7 @@ fi
 clients/curl/poll.sh "$id" 1
 clients/curl/download.sh "$id" results
 /usr/bin/python3 clients/plot_sweep.py "results/$id.h5" --out-dir "results/$id-plots" \
-  --speeds 3000,4600,5000,5400,6000,6083,8000
+  --speeds 3000,4600,5000,5400,6000,6080,8000
 /usr/bin/python3 - "results/$id.json" <<'PY'
 import collections, json, sys
 doc = json.load(open(sys.argv[1]))
