@@ -15,7 +15,6 @@
 
 namespace rotordem::cli {
 
-void print_issues(const std::string& file, const std::vector<api::Issue>& issues, const char* kind);
 int campbell_main(ParsedArgs& args, const std::string& grid);
 
 int campbell_main(ParsedArgs& args, const std::string& grid) {
@@ -58,20 +57,11 @@ int campbell_main(ParsedArgs& args, const std::string& grid) {
   }
   if (const std::optional<int> mm = args.integer("max-modes", 1)) o.max_modes = *mm;
   if (args.positional.size() != 1) args.errors.push_back("expected exactly one SCENE.json");
-  if (!args.errors.empty()) {
-    for (const std::string& e : args.errors) std::cerr << "rotordem modes: " << e << "\n";
-    std::cerr << "Try `rotordem modes --help`.\n";
-    return kExitUsage;
-  }
+  if (report_usage_errors(args.errors, "modes")) return kExitUsage;
   const std::string& path = args.positional[0];
-  const auto text = read_text_file(path);
-  if (!text) return kExitInvalidInput;
-  const api::LoadResult<core::Scene> scene = api::load_scene_text(*text);
-  print_issues(path, scene.warnings, "warning");
-  if (!scene.ok()) {
-    print_issues(path, scene.errors, "error");
-    return kExitInvalidInput;
-  }
+  const std::optional<api::LoadResult<core::Scene>> loaded = load_scene_file(path);
+  if (!loaded) return kExitInvalidInput;
+  const api::LoadResult<core::Scene>& scene = *loaded;
   if (scene.model->bearings.empty()) {
     std::cerr << "rotordem modes: " << path
               << ": /bearings: a Campbell diagram needs oil-film bearings (without them the "

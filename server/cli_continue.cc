@@ -21,7 +21,6 @@
 namespace rotordem::cli {
 
 int continue_main(int argc, char** argv);
-void print_issues(const std::string& file, const std::vector<api::Issue>& issues, const char* kind);
 
 namespace {
 
@@ -93,20 +92,11 @@ int continue_main(int argc, char** argv) {
   const std::optional<int> steps = args.integer("steps-per-rev", 8);
   const std::optional<int> warmup = args.integer("warmup", 0);
   const std::optional<int> max_points = args.integer("max-points", 2);
-  if (!args.errors.empty()) {
-    for (const std::string& e : args.errors) std::cerr << "rotordem continue: " << e << "\n";
-    std::cerr << "Try `rotordem continue --help`.\n";
-    return kExitUsage;
-  }
+  if (report_usage_errors(args.errors, "continue")) return kExitUsage;
   const std::string& path = args.positional[0];
-  const auto text = read_text_file(path);
-  if (!text) return kExitInvalidInput;
-  const api::LoadResult<core::Scene> scene = api::load_scene_text(*text);
-  print_issues(path, scene.warnings, "warning");
-  if (!scene.ok()) {
-    print_issues(path, scene.errors, "error");
-    return kExitInvalidInput;
-  }
+  const std::optional<api::LoadResult<core::Scene>> loaded = load_scene_file(path);
+  if (!loaded) return kExitInvalidInput;
+  const api::LoadResult<core::Scene>& scene = *loaded;
   const core::Model& model = *scene.model;
   if (model.num_dof > model.num_translational_dof) {
     std::cerr << "rotordem continue: " << path

@@ -22,7 +22,6 @@
 namespace rotordem::cli {
 
 int modes_main(int argc, char** argv);
-void print_issues(const std::string& file, const std::vector<api::Issue>& issues, const char* kind);
 int campbell_main(ParsedArgs& args, const std::string& grid);  // server/cli_campbell.cc
 
 namespace {
@@ -325,20 +324,11 @@ int modes_main(int argc, char** argv) {
   if (rpm && !(*rpm > 0.0)) args.errors.push_back("--rpm: expected a speed > 0 (omit it for the modes at rest)");
   const std::optional<int> max_modes = args.integer("max-modes", 1);
   if (args.has("json") && args.has("table")) args.errors.push_back("--json and --table exclude each other");
-  if (!args.errors.empty()) {
-    for (const std::string& e : args.errors) std::cerr << "rotordem modes: " << e << "\n";
-    std::cerr << "Try `rotordem modes --help`.\n";
-    return kExitUsage;
-  }
+  if (report_usage_errors(args.errors, "modes")) return kExitUsage;
   const std::string& path = args.positional[0];
-  const auto text = read_text_file(path);
-  if (!text) return kExitInvalidInput;
-  const api::LoadResult<core::Scene> scene = api::load_scene_text(*text);
-  print_issues(path, scene.warnings, "warning");
-  if (!scene.ok()) {
-    print_issues(path, scene.errors, "error");
-    return kExitInvalidInput;
-  }
+  const std::optional<api::LoadResult<core::Scene>> loaded = load_scene_file(path);
+  if (!loaded) return kExitInvalidInput;
+  const api::LoadResult<core::Scene>& scene = *loaded;
   core::ModesOptions options;
   options.speed_rpm = rpm.value_or(0.0);
   options.max_modes = max_modes.value_or(options.max_modes);

@@ -92,6 +92,25 @@ void print_issues(const std::string& file, const std::vector<api::Issue>& issues
   }
 }
 
+bool report_usage_errors(const std::vector<std::string>& errors, const char* command) {
+  if (errors.empty()) return false;
+  for (const std::string& e : errors) std::cerr << "rotordem " << command << ": " << e << "\n";
+  std::cerr << "Try `rotordem " << command << " --help`.\n";
+  return true;
+}
+
+std::optional<api::LoadResult<core::Scene>> load_scene_file(const std::string& path) {
+  const auto text = read_text_file(path);
+  if (!text) return std::nullopt;
+  api::LoadResult<core::Scene> scene = api::load_scene_text(*text);
+  print_issues(path, scene.warnings, "warning");
+  if (!scene.ok()) {
+    print_issues(path, scene.errors, "error");
+    return std::nullopt;
+  }
+  return scene;
+}
+
 int simulate_main(int argc, char** argv) {
   const std::string synopsis =
       "rotordem simulate SCENE.json [--rpm N] [--revolutions R] [--discard D] "
@@ -111,20 +130,11 @@ int simulate_main(int argc, char** argv) {
   if (out_path && !(out_path->ends_with(".h5") || out_path->ends_with(".json"))) {
     args.errors.push_back("--out: the file name must end in .h5 or .json, got \"" + *out_path + "\"");
   }
-  if (!args.errors.empty()) {
-    for (const std::string& e : args.errors) std::cerr << "rotordem simulate: " << e << "\n";
-    std::cerr << "Try `rotordem simulate --help`.\n";
-    return kExitUsage;
-  }
+  if (report_usage_errors(args.errors, "simulate")) return kExitUsage;
   const std::string& scene_path = args.positional[0];
-  const auto text = read_text_file(scene_path);
-  if (!text) return kExitInvalidInput;
-  const api::LoadResult<core::Scene> scene = api::load_scene_text(*text);
-  print_issues(scene_path, scene.warnings, "warning");
-  if (!scene.ok()) {
-    print_issues(scene_path, scene.errors, "error");
-    return kExitInvalidInput;
-  }
+  const std::optional<api::LoadResult<core::Scene>> loaded = load_scene_file(scene_path);
+  if (!loaded) return kExitInvalidInput;
+  const api::LoadResult<core::Scene>& scene = *loaded;
 
   // Flags -> a RunConfig document, validated by the same code as a job's numerics.
   nlohmann::json doc = nlohmann::json::object();

@@ -24,7 +24,6 @@
 
 namespace rotordem::cli {
 
-void print_issues(const std::string& file, const std::vector<api::Issue>& issues, const char* kind);
 
 namespace {
 
@@ -175,11 +174,7 @@ int sweep_main(int argc, char** argv) {
     args.errors.push_back("--out: the file name must end in .h5 or .json, got \"" + *out_path + "\"");
   }
   const auto threads = args.integer("threads", 1);
-  if (!args.errors.empty()) {
-    for (const std::string& e : args.errors) std::cerr << "rotordem sweep: " << e << "\n";
-    std::cerr << "Try `rotordem sweep --help`.\n";
-    return kExitUsage;
-  }
+  if (report_usage_errors(args.errors, "sweep")) return kExitUsage;
   const std::string& job_path = args.positional[0];
   const auto text = read_text_file(job_path);
   if (!text) return kExitInvalidInput;
