@@ -33,7 +33,7 @@ RUN apt-get update \
  && apt-get install -y --no-install-recommends \
       build-essential cmake ninja-build pkg-config \
       libeigen3-dev libboost1.81-dev nlohmann-json3-dev libhdf5-dev libsqlite3-dev zlib1g-dev \
-      libsundials-dev nodejs npm \
+      libsundials-dev libhiredis-dev nodejs npm \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY . .
@@ -46,7 +46,7 @@ FROM debian:bookworm-slim AS runtime
 ARG DEBIAN_FRONTEND=noninteractive
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
-      libhdf5-103-1 libhdf5-cpp-103-1 libhdf5-hl-100 libsqlite3-0 libsundials-cvode6 libstdc++6 zlib1g \
+      libhdf5-103-1 libhdf5-cpp-103-1 libhdf5-hl-100 libsqlite3-0 libsundials-cvode6 libhiredis0.14 libstdc++6 zlib1g \
  && rm -rf /var/lib/apt/lists/*
 RUN groupadd --system --gid 10001 rotordem \
  && useradd --system --uid 10001 --gid rotordem --home-dir /data --no-create-home \

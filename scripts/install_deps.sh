@@ -22,6 +22,8 @@ packages=(
   mypy                   # tests: the Python client's type hints (mypy --strict)
   python3-xarray python3-h5netcdf python3-netcdf4  # xarray opens the HDF5 files (tests, users)
   libudunits2-0          # tests: every HDF5 `units` parses with UDUNITS-2
+  libhiredis-dev         # server: Redis client for the Streams broker (serve --broker, worker)
+  redis-server           # tests/server: the multi-worker tests start a real Redis 7
 )
 
 # The dashboard's build (npm ci of clients/dashboard) and its browser test (headless Chromium
