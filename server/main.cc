@@ -31,6 +31,7 @@ Commands:
   continue SCENE.json   trace a periodic orbit in speed (stable and unstable), its Floquet
                         multipliers and bifurcations (fold, period doubling, Neimark-Sacker)
   serve                 start the HTTP service (job queue, worker pool, JSON and HDF5 results)
+  worker                run the shards of `serve --broker` jobs (Redis Streams) on this machine
   healthcheck           GET /livez of a running server; exit 0 on 200 (container HEALTHCHECK)
   token-hash            the SHA-256 of an API token for serve's tokens file (--generate: a new one)
 
@@ -55,6 +56,7 @@ int main(int argc, char** argv) {
 #ifdef ROTORDEM_WITH_SERVER
   if (command == "serve") return rotordem::server::serve_main(argc, argv);
   if (command == "healthcheck") return rotordem::server::healthcheck_main(argc, argv);
+  if (command == "worker") return rotordem::server::worker_main(argc, argv);
   if (command == "token-hash") return rotordem::server::token_hash_main(argc, argv);
 #endif
   std::cerr << "rotordem: unknown command \"" << command << "\"\n\n" << kUsage;

@@ -47,24 +47,32 @@ add_custom_command(
   VERBATIM)
 
 find_package(ZLIB REQUIRED)
+# hiredis: Redis's C client, for the Streams broker (serve --broker, rotordem worker).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
 
 add_library(rotordem_server STATIC
   auth.cc
+  broker.cc
+  broker_worker.cc
   config.cc
   cpu_quota.cc
   cors.cc
   healthcheck.cc
+  http_client.cc
   job_queue.cc
   job_service.cc
   job_store.cc
   log.cc
   metrics.cc
   problem.cc
+  redis_client.cc
   result_files.cc
   router.cc
   serve.cc
   session.cc
   sha256.cc
+  shard_codec.cc
   worker_pool.cc
   gzip.cc
   router_live.cc
@@ -85,4 +93,4 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_G
 endif()
 target_link_libraries(rotordem_server
   PUBLIC rotordem_api rotordem_core
-  PRIVATE Boost::headers SQLite::SQLite3 ZLIB::ZLIB Threads::Threads rotordem_warnings)
+  PRIVATE Boost::headers SQLite::SQLite3 ZLIB::ZLIB PkgConfig::HIREDIS Threads::Threads rotordem_warnings)

@@ -86,12 +86,14 @@ std::string_view to_string(Scope scope) {
       return "submit";
     case Scope::admin:
       return "admin";
+    case Scope::worker:
+      return "worker";
   }
   return "unknown";
 }
 
 std::optional<Scope> parse_scope(std::string_view text) {
-  for (const Scope s : {Scope::read, Scope::submit, Scope::admin}) {
+  for (const Scope s : {Scope::read, Scope::submit, Scope::admin, Scope::worker}) {
     if (to_string(s) == text) return s;
   }
   return std::nullopt;
@@ -151,7 +153,7 @@ std::optional<TokenSet> TokenSet::parse(std::string_view text, const std::string
       }
     }
     if (!entry.contains("scopes") || !entry["scopes"].is_array() || entry["scopes"].empty()) {
-      error(at + "/scopes", "must be a non-empty array of \"read\", \"submit\", \"admin\"");
+      error(at + "/scopes", "must be a non-empty array of \"read\", \"submit\", \"admin\", \"worker\"");
       ok = false;
     } else {
       for (std::size_t k = 0; k < entry["scopes"].size(); ++k) {
@@ -159,7 +161,7 @@ std::optional<TokenSet> TokenSet::parse(std::string_view text, const std::string
         const auto scope = s.is_string() ? parse_scope(s.get<std::string>()) : std::nullopt;
         if (!scope) {
           error(at + "/scopes/" + std::to_string(k),
-                "unknown scope " + s.dump() + "; scopes: read, submit, admin");
+                "unknown scope " + s.dump() + "; scopes: read, submit, admin, worker");
           ok = false;
         } else {
           token.scopes.push_back(*scope);
@@ -224,6 +226,7 @@ bool Principal::has(Scope scope) const {
 std::optional<Scope> required_scope(std::string_view route, http::verb method) {
   const bool safe = method == http::verb::get || method == http::verb::head;
   if (route == "/metrics") return Scope::admin;
+  if (route.starts_with("/v1/worker/")) return Scope::worker;
   if (route == "/v1/openapi.json" || route.starts_with("/v1/problems/") ||
       route.starts_with("/v1/examples")) {
     return std::nullopt;  // documentation and the bundled example documents

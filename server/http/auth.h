@@ -8,7 +8,8 @@
 // in constant time.
 //
 // Scopes: read (GET/HEAD on /v1/jobs...), submit (POST /v1/jobs, cancel and delete), admin
-// (every job, not only the token's own, and GET /metrics; implies read and submit). Public:
+// (every job, not only the token's own, and GET /metrics; implies read, submit and worker),
+// worker (POST /v1/worker/...: a `rotordem worker`'s shard results, broker.h; nothing else). Public:
 // /livez, /readyz, /v1/openapi.json, /v1/problems/{slug}, /v1/examples[/{name}] and every GET
 // outside /v1 except /metrics (the dashboard's page and assets).
 //
@@ -38,7 +39,7 @@ namespace rotordem::server {
 
 struct ServerConfig;
 
-enum class Scope { read, submit, admin };
+enum class Scope { read, submit, admin, worker };
 
 std::string_view to_string(Scope scope);
 std::optional<Scope> parse_scope(std::string_view text);

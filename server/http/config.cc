@@ -16,6 +16,7 @@
 #include "server/http/auth.h"
 #include "server/http/cors.h"
 #include "server/http/cpu_quota.h"
+#include "server/http/redis_client.h"
 
 namespace rotordem::server {
 
@@ -215,6 +216,27 @@ const std::vector<Option>& options() {
           "max-estimated-seconds", "SECONDS", "Job limit: estimated run time; 0 = no limit",
           [](ServerConfig& c) -> double& { return c.limits.max_estimated_seconds; }, 0.0, 1e300,
           false),
+      // Scale-out (broker.h).
+      {"broker", "redis://HOST:PORT[/DB]",
+       "Run jobs on `rotordem worker` processes through Redis Streams: jobs are split into "
+       "shards of shard-speeds speeds; this node keeps the job store and merges the results "
+       "(default: none, jobs run in this process)",
+       Kind::text,
+       [](ServerConfig& c, const std::string& text) {
+         std::string error;
+         if (!parse_redis_url(text, error)) return error;
+         c.broker = text;
+         return std::string();
+       },
+       [](ServerConfig& c) { return c.broker.empty() ? std::string("none") : c.broker; }},
+      integer_option(
+          "shard-speeds",
+          "With --broker: speeds per shard (a continuation sweep is always one shard)",
+          [](ServerConfig& c) -> int& { return c.shard_speeds; }, 1, 10000000),
+      integer_option(
+          "max-result-bytes", "With --broker: largest shard result a worker may send",
+          [](ServerConfig& c) -> std::uint64_t& { return c.max_result_bytes; }, 1024,
+          64 * kGiB),
       // Security (auth.h, cors.h).
       {"tokens", "FILE",
        "API tokens file (JSON: name, scopes, sha256 of each token; see rotordem token-hash). "

@@ -52,6 +52,11 @@ struct ServerConfig {
   bool insecure_no_auth = false;           // allows authentication off on a non-loopback address
   std::vector<std::string> cors_origins;   // browser origins allowed to call the API
   std::shared_ptr<const TokenSet> tokens;  // tokens_file as loaded by parse_serve_arguments
+  // Scale-out (broker.h): "" = embedded (this process runs the jobs); else redis://HOST:PORT[/DB]
+  // and `rotordem worker` processes run the shards.
+  std::string broker;
+  int shard_speeds = 8;                        // speeds per shard (continuation: one shard)
+  std::uint64_t max_result_bytes = 1ull << 30;  // largest shard result a worker may POST
 
   int effective_workers() const;  // workers, or the number of cores when 0
 };

@@ -119,7 +119,13 @@ std::optional<Problem> check_browser_rules(const Request& request, const ServerC
   }
   const bool has_body = !request.body().empty();
   const auto content_type = request.find(http::field::content_type);
-  if (has_body && (content_type == request.end() || !is_json_media_type(content_type->value()))) {
+  // A worker's shard result (broker.h) is binary. Its media type is not one a browser may send
+  // without a preflight (which a foreign origin does not pass), so the rule's point holds.
+  const bool shard_result =
+      std::string_view(request.target()).starts_with("/v1/worker/") &&
+      content_type != request.end() && lower(content_type->value()) == kShardMediaType;
+  if (has_body && !shard_result &&
+      (content_type == request.end() || !is_json_media_type(content_type->value()))) {
     const std::string sent = content_type == request.end()
                                  ? "no Content-Type"
                                  : "Content-Type " + std::string(content_type->value());

@@ -31,6 +31,9 @@
 
 namespace rotordem::server {
 
+// The body of POST /v1/worker/jobs/{id}/shards/{k} (shard_codec.h).
+inline constexpr std::string_view kShardMediaType = "application/vnd.rotordem.shard";
+
 // "" when `origin` is a valid entry of cors_origins, else the reason.
 std::string validate_origin(const std::string& origin);
 

@@ -277,7 +277,10 @@ CancelResult JobService::cancel(const std::string& id) {
   CancelResult out;
   out.outcome = store_.cancel(id);
   if (out.outcome == CancelOutcome::cancelled) queue_.remove(id);
-  if (out.outcome == CancelOutcome::cancelling) pool_.cancel_running(id);
+  if (out.outcome == CancelOutcome::cancelling) {
+    pool_.cancel_running(id);
+    if (broker_ != nullptr) broker_->cancel(id);
+  }
   if (out.outcome == CancelOutcome::cancelled || out.outcome == CancelOutcome::cancelling) {
     log_line("job " + id + " " +
              (out.outcome == CancelOutcome::cancelled ? "cancelled" : "cancelling"));
@@ -370,6 +373,7 @@ Readiness JobService::readiness() {
   r.not_draining = !draining_;
   r.data_dir_writable = probe_.writable(r.data_dir_reason);
   r.queue_full = queue_.full();
+  if (broker_ != nullptr) r.broker = broker_->state();
   return r;
 }
 
@@ -382,6 +386,17 @@ GaugeSnapshot JobService::gauges() {
   g.queue_capacity = static_cast<std::int64_t>(queue_.capacity());
   g.workers = pool_.size();
   g.workers_busy = pool_.busy();
+  if (broker_ != nullptr) {
+    // The pool only dispatches and merges: the workers that simulate are the remote ones.
+    const BrokerState b = broker_->state();
+    g.broker = true;
+    g.broker_connected = b.connected;
+    g.workers = b.workers;
+    g.workers_busy = b.pending;
+    g.broker_stream_length = b.stream_length;
+    g.broker_pending = b.pending;
+    g.broker_lag = b.lag;
+  }
   g.draining = draining_;
   return g;
 }

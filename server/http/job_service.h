@@ -18,6 +18,7 @@
 #include <string_view>
 #include <vector>
 
+#include "server/http/broker.h"
 #include "server/http/config.h"
 #include "server/http/job_queue.h"
 #include "server/http/job_store.h"
@@ -48,6 +49,7 @@ struct Readiness {
   bool data_dir_writable = false;
   std::string data_dir_reason;  // why not writable (no absolute path)
   bool queue_full = false;      // reported, not a check
+  std::optional<BrokerState> broker;  // with --broker: reported, not a check
   bool ok() const { return store_open && workers_running && not_draining && data_dir_writable; }
 };
 
@@ -83,6 +85,9 @@ class JobService {
   Readiness readiness();
   GaugeSnapshot gauges();
   const ServerConfig& config() const { return config_; }
+  // With --broker: jobs run on `rotordem worker`s (set before the server starts serving).
+  void set_broker(Broker* broker) { broker_ = broker; }
+  Broker* broker() const { return broker_; }
 
  private:
   std::string new_id();
@@ -98,6 +103,7 @@ class JobService {
   std::mutex random_mutex_;
   std::mt19937_64 random_;
   DataDirectoryProbe probe_;
+  Broker* broker_ = nullptr;
 };
 
 // The ISO 8601 UTC form of a Unix time in ms ("2025-01-31T12:00:00.123Z").

@@ -59,12 +59,26 @@ std::string Metrics::render(const GaugeSnapshot& g) const {
   out << "rotordem_queue_depth " << g.queue_depth << '\n';
   header(out, "rotordem_queue_capacity", "gauge", "Queued jobs accepted before 503.");
   out << "rotordem_queue_capacity " << g.queue_capacity << '\n';
-  header(out, "rotordem_workers", "gauge", "Worker threads running jobs.");
+  header(out, "rotordem_workers", "gauge",
+         "Worker threads running jobs (with --broker: remote workers with a live heartbeat).");
   out << "rotordem_workers " << g.workers << '\n';
   header(out, "rotordem_workers_busy", "gauge", "Workers running a job now.");
   out << "rotordem_workers_busy " << g.workers_busy << '\n';
   header(out, "rotordem_draining", "gauge", "1 while the server drains after SIGTERM.");
   out << "rotordem_draining " << (g.draining ? 1 : 0) << '\n';
+  if (g.broker) {
+    header(out, "rotordem_broker_connected", "gauge", "1 while Redis (--broker) answers.");
+    out << "rotordem_broker_connected " << (g.broker_connected ? 1 : 0) << '\n';
+    header(out, "rotordem_broker_stream_length", "gauge",
+           "Shards in the stream (not finished: waiting or running).");
+    out << "rotordem_broker_stream_length " << g.broker_stream_length << '\n';
+    header(out, "rotordem_broker_pending", "gauge",
+           "Shards delivered to a worker and not acknowledged (running).");
+    out << "rotordem_broker_pending " << g.broker_pending << '\n';
+    header(out, "rotordem_broker_lag", "gauge",
+           "Shards not yet delivered to any worker (the queue depth to scale workers on).");
+    out << "rotordem_broker_lag " << g.broker_lag << '\n';
+  }
   header(out, "rotordem_steps_simulated_total", "counter",
          "Integration steps simulated by this process (finished and cancelled jobs).");
   out << "rotordem_steps_simulated_total " << steps_.load(std::memory_order_relaxed) << '\n';

@@ -23,6 +23,12 @@ struct GaugeSnapshot {
   std::int64_t workers = 0;
   std::int64_t workers_busy = 0;
   bool draining = false;
+  // With --broker (broker.h).
+  bool broker = false;
+  bool broker_connected = false;
+  std::int64_t broker_stream_length = 0;
+  std::int64_t broker_pending = 0;
+  std::int64_t broker_lag = 0;
 };
 
 class Metrics {

@@ -36,6 +36,12 @@ const std::vector<ProblemType>& problem_types() {
       {"job-not-finished", 409, "Job not finished",
        "Only finished jobs (succeeded, failed, cancelled) can be deleted: cancel it first."},
       {"job-finished", 409, "Job already finished", "A finished job cannot be cancelled."},
+      {"job-not-running", 409, "Job not running",
+       "A worker sent a shard result for a job that is no longer running (finished, cancelled "
+       "or deleted): the result is not needed."},
+      {"invalid-shard-result", 422, "Invalid shard result",
+       "A worker's shard result does not decode, or names another job, shard or speed range "
+       "than the URL's (version mismatch between worker and API node?)."},
       {"range-not-satisfiable", 416, "Range not satisfiable",
        "The Range header selects no byte of the file; `Content-Range` gives its size."},
       {"queue-full", 503, "Job queue full",

@@ -176,6 +176,7 @@ Router::Router(JobService& jobs, Metrics& metrics, const ServerConfig& config)
   route("/v1/jobs/{id}/speeds", {{V::get, &Router::speeds}});
   route("/v1/jobs/{id}/document", {{V::get, &Router::job_document}});
   route("/v1/examples", {{V::get, &Router::examples}});
+  route("/v1/worker/jobs/{id}/shards/{k}", {{V::post, &Router::worker_shard}});
   route("/v1/examples/{name}", {{V::get, &Router::example}});
   route("/", {{V::get, &Router::dashboard_index}});
   route("/dashboard/{file}", {{V::get, &Router::dashboard_file}});
@@ -495,9 +496,21 @@ Reply Router::readyz(const Context& c) const {
                        {"data_dir_writable", r.data_dir_writable}};
   // Informational: a full queue refuses submissions (503 queue-full), not status polls.
   const json queue = {{"full", r.queue_full}};
+  // Informational too: while Redis is away jobs wait in the store and nothing is lost.
+  json broker = nullptr;
+  if (r.broker) {
+    broker = {{"url", r.broker->url},
+              {"connected", r.broker->connected},
+              {"error", r.broker->last_error.empty() ? json(nullptr) : json(r.broker->last_error)},
+              {"workers", r.broker->workers},
+              {"stream_length", r.broker->stream_length},
+              {"pending", r.broker->pending},
+              {"lag", r.broker->lag}};
+  }
   if (r.ok()) {
-    return json_reply(c, http::status::ok,
-                      {{"status", "ready"}, {"checks", checks}, {"queue", queue}});
+    json body = {{"status", "ready"}, {"checks", checks}, {"queue", queue}};
+    if (r.broker) body["broker"] = broker;
+    return json_reply(c, http::status::ok, body);
   }
   std::string failing;
   for (const auto& [name, ok] : checks.items()) {
@@ -507,8 +520,38 @@ Reply Router::readyz(const Context& c) const {
   Problem p = make_problem("not-ready", "not ready: " + failing);
   p.extensions["checks"] = checks;
   p.extensions["queue"] = queue;
+  if (r.broker) p.extensions["broker"] = broker;
   p.headers.emplace_back("Retry-After", std::to_string(config_.retry_after_s));
   return problem_reply(c, p);
+}
+
+// A `rotordem worker`'s result of one shard (broker.h): the first per shard is kept (200
+// accepted), a later one is a 200 duplicate, so a worker can always retry safely.
+Reply Router::worker_shard(const Context& c) const {
+  Broker* broker = jobs_.broker();
+  if (broker == nullptr) {
+    return problem_reply(c, make_problem("not-found", "this server runs without --broker"));
+  }
+  int shard = -1;
+  try {
+    shard = std::stoi(c.param("k"));
+  } catch (const std::exception&) {
+    shard = -1;
+  }
+  const ShardAnswer a = broker->accept(c.param("id"), shard, c.request.body());
+  switch (a.acceptance) {
+    case ShardAcceptance::accepted:
+      return json_reply(c, http::status::ok, {{"accepted", true}, {"detail", a.detail}});
+    case ShardAcceptance::duplicate:
+      return json_reply(c, http::status::ok, {{"accepted", false}, {"detail", a.detail}});
+    case ShardAcceptance::not_found:
+      return problem_reply(c, make_problem("not-found", a.detail));
+    case ShardAcceptance::not_running:
+      return problem_reply(c, make_problem("job-not-running", a.detail));
+    case ShardAcceptance::invalid:
+      return problem_reply(c, make_problem("invalid-shard-result", a.detail));
+  }
+  return problem_reply(c, make_problem("invalid-shard-result", a.detail));
 }
 
 Reply Router::metrics(const Context& c) const {

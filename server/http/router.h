@@ -11,6 +11,7 @@
 //   GET  /v1/jobs/{id}/speeds?since=N  (the speeds finished so far, while the job runs)
 //   GET  /v1/jobs/{id}/document        (the job document as submitted)
 //   GET  /v1/examples  /v1/examples/{name}   GET /  /dashboard/{file}  (router_live.cc)
+//   POST /v1/worker/jobs/{id}/shards/{k}  (a `rotordem worker`'s shard result, broker.h)
 // OPTIONS on every route (CORS preflight, cors.h). Before a handler runs: the browser rules
 // (cors.h), then the bearer token and its scope (auth.h); a job of another token is 404.
 // JSON GET responses carry a strong ETag (a hash of the bytes) and answer If-None-Match with
@@ -74,6 +75,7 @@ class Router {
   Reply job_document(const Context& c) const;
   Reply result_document_reply(const Context& c, const JobRecord& job) const;
   Reply examples(const Context& c) const;
+  Reply worker_shard(const Context& c) const;
   Reply example(const Context& c) const;
   Reply dashboard_index(const Context& c) const;
   Reply dashboard_file(const Context& c) const;

@@ -24,6 +24,7 @@
 #include <thread>
 #include <vector>
 
+#include "server/http/broker.h"
 #include "server/http/config.h"
 #include "server/http/job_queue.h"
 #include "server/http/job_service.h"
@@ -100,6 +101,18 @@ int run_server(const ServerConfig& config) {
   Metrics metrics;
   WorkerPool pool(store, queue, metrics, config, jobs_dir);
   JobService service(store, queue, pool, config, jobs_dir);
+  std::unique_ptr<Broker> broker;
+  if (!config.broker.empty()) {
+    std::string error;
+    const std::optional<RedisUrl> url = parse_redis_url(config.broker, error);
+    if (!url) throw std::runtime_error("--broker: " + error);
+    broker = std::make_unique<Broker>(*url, store, metrics, config, jobs_dir);
+    pool.set_broker(broker.get());
+    service.set_broker(broker.get());
+    broker->start();
+    log_line("broker " + url->text() + ": jobs run on `rotordem worker`s in shards of " +
+             std::to_string(config.shard_speeds) + " speeds");
+  }
   Router router(service, metrics, config);
   net::thread_pool handlers(static_cast<std::size_t>(config.handler_threads));
   SessionContext context{router, metrics, config, handlers, {0}, {}};
@@ -170,6 +183,7 @@ int run_server(const ServerConfig& config) {
   for (std::thread& t : io_threads) t.join();
   if (drainer.joinable()) drainer.join();
   handlers.join();
+  if (broker) broker->stop();
   log_line("stopped");
   return 0;
 }

@@ -14,4 +14,7 @@ int serve_main(int argc, char** argv);
 // "healthcheck" (skipped).
 int healthcheck_main(int argc, char** argv);
 
+// `rotordem worker`: server/http/broker_worker.h.
+int worker_main(int argc, char** argv);
+
 }  // namespace rotordem::server

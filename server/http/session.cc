@@ -85,10 +85,15 @@ class Session : public std::enable_shared_from_this<Session> {
     if (ec) return read_failed(ec);
     const Request& request = parser_->get();
     const auto length = parser_->content_length();
-    if (length && *length > context_.config.max_body_bytes) {
+    // A worker's shard result (broker.h) may be far larger than a job document.
+    body_limit_ = std::string_view(request.target()).starts_with("/v1/worker/") &&
+                          !context_.config.broker.empty()
+                      ? context_.config.max_result_bytes
+                      : context_.config.max_body_bytes;
+    if (length && *length > body_limit_) {
       return reject(body_too_large());
     }
-    parser_->body_limit(context_.config.max_body_bytes);  // chunked bodies
+    parser_->body_limit(body_limit_);  // chunked bodies
     if (beast::iequals(request[http::field::expect], "100-continue")) {
       auto proceed = std::make_shared<http::response<http::empty_body>>(http::status::continue_,
                                                                         request.version());
@@ -145,9 +150,11 @@ class Session : public std::enable_shared_from_this<Session> {
   }
 
   Problem body_too_large() const {
+    const bool results = body_limit_ != context_.config.max_body_bytes;
     return make_problem("body-too-large", "the request body is larger than the limit of " +
-                                              std::to_string(context_.config.max_body_bytes) +
-                                              " bytes (max_body_bytes)");
+                                              std::to_string(body_limit_) +
+                                              (results ? " bytes (max_result_bytes)"
+                                                       : " bytes (max_body_bytes)"));
   }
 
   // Answers `problem` and closes the connection (the request was not read whole).
@@ -235,6 +242,7 @@ class Session : public std::enable_shared_from_this<Session> {
   std::optional<http::request_parser<http::string_body>> parser_;
   std::string method_;
   std::string route_;
+  std::uint64_t body_limit_ = 0;  // of the request being read
   Clock::time_point started_;
   bool lingering_ = false;
   std::size_t lingered_ = 0;

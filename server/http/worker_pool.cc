@@ -10,6 +10,7 @@
 #include "api/job_json.h"
 #include "api/sweep_output.h"
 #include "core/study/sweep.h"
+#include "server/http/broker.h"
 #include "server/http/cpu_quota.h"
 #include "server/http/log.h"
 #include "server/http/problem.h"
@@ -126,6 +127,10 @@ void WorkerPool::run_one(const std::string& id, RunningJob& running) {
   if (!store_.mark_running(id, total)) return;
   log_line("job " + id + " running (attempt " + std::to_string(record->attempts + 1) + ", " +
            std::to_string(total) + " speeds)");
+  if (broker_ != nullptr) {
+    broker_->dispatch(id, record->document, job);
+    return;
+  }
 
   JobOutcome outcome;
   core::SweepResult result;

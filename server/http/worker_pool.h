@@ -48,6 +48,9 @@ class WorkerPool {
   void drain(std::chrono::duration<double> grace);
   void expedite();  // a second signal: end the grace period now
 
+  // With --broker: a job is handed to the broker once marked running (nothing runs here).
+  void set_broker(class Broker* broker) { broker_ = broker; }
+
   int size() const { return num_workers_.load(); }
   int busy() const;
   bool running() const;  // started, not draining, every worker alive
@@ -75,6 +78,7 @@ class WorkerPool {
   std::atomic<int> alive_{0};
   std::atomic<int> num_workers_{0};
   std::vector<std::thread> threads_;
+  class Broker* broker_ = nullptr;
 };
 
 }  // namespace rotordem::server

@@ -42,6 +42,14 @@ while(_rotordem_server_tests)
     TIMEOUT ${timeout} RUN_SERIAL ${serial} LABELS server)
 endwhile()
 
+# Scale-out through Redis Streams: a real redis-server (scripts/install_deps.sh installs it; the
+# test exits 77, skipped with the reason, where there is none), an API node and three workers.
+add_test(NAME server_broker
+  COMMAND ${ROTORDEM_SERVER_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_broker.py)
+set_tests_properties(server_broker PROPERTIES
+  ENVIRONMENT "ROTORDEM_BIN=$<TARGET_FILE:rotordem>;PYTHONDONTWRITEBYTECODE=1"
+  TIMEOUT 360 RUN_SERIAL 1 SKIP_RETURN_CODE 77 LABELS server)
+
 add_test(NAME server_readme_examples
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples_test.sh $<TARGET_FILE:rotordem>
           ${PROJECT_SOURCE_DIR} ${ROTORDEM_SERVER_TEST_PYTHON})
