@@ -320,6 +320,7 @@ void Broker::tick() {
 
     std::vector<std::string> merge, fail, cancelled;
     std::vector<std::vector<std::string>> commands;
+    std::map<std::string, int> published;
     {
       const std::lock_guard lock(mutex_);
       for (auto& [id, job] : active_) {
@@ -358,10 +359,14 @@ void Broker::tick() {
                               "first", std::to_string(job.shards[k].first), "count",
                               std::to_string(job.shards[k].count), "shards",
                               std::to_string(job.shards.size())});
+          ++published[id];
         }
       }
     }
     for (const auto& c : commands) redis_.checked(c);
+    for (const auto& [id, n] : published) {
+      log_line("job " + id + ": published " + std::to_string(n) + " shards to " + stream);
+    }
 
     const auto finish = [&](const std::vector<std::string>& ids, bool merged) {
       for (const std::string& id : ids) {
@@ -399,6 +404,7 @@ void Broker::tick() {
     redis_.checked({"ZREMRANGEBYSCORE", std::string(kWorkersSet), "-inf", now});
     const RedisValue workers = redis_.checked({"ZCARD", std::string(kWorkersSet)});
     const RedisValue length = redis_.checked({"XLEN", stream});
+    const RedisValue pending_now = redis_.checked({"XPENDING", stream, group});
     const RedisValue groups = redis_.checked({"XINFO", "GROUPS", stream});
     std::int64_t lag = 0;
     for (const RedisValue& g : groups.elements) {
@@ -414,7 +420,7 @@ void Broker::tick() {
     state_.last_error.clear();
     state_.workers = workers.integer;
     state_.stream_length = length.integer;
-    state_.pending = static_cast<std::int64_t>(pending_ids.size());
+    state_.pending = pending_now.elements.empty() ? 0 : pending_now.elements[0].integer;
     state_.lag = lag;
   } catch (const std::exception& e) {
     redis_.disconnect();

@@ -153,12 +153,28 @@ def compare_hdf5(file_a, file_b):
             return a.tobytes() == b.tobytes()  # bit for bit, NaN payloads included
         return np.array_equal(a, b)
 
+    def referenced(obj, value):
+        # Dimension-scale bookkeeping holds object references: compare what they point to.
+        out = []
+        for item in np.asarray(value, dtype=object).ravel():
+            if isinstance(item, np.ndarray):
+                out.append(referenced(obj, item))
+            elif isinstance(item, (tuple, np.void)):
+                out.append(tuple(obj.file[x].name if isinstance(x, h5py.Reference) else int(x)
+                                 for x in item))
+            else:
+                out.append(obj.file[item].name)
+        return out
+
     def attrs(path, oa, ob):
         for k in set(oa.attrs) | set(ob.attrs):
             if skip(k):
                 continue
             if k not in oa.attrs or k not in ob.attrs:
                 fails.append("attribute %s@%s only in one" % (path, k))
+            elif k in ("DIMENSION_LIST", "REFERENCE_LIST"):
+                if referenced(oa, oa.attrs[k]) != referenced(ob, ob.attrs[k]):
+                    fails.append("attribute %s@%s: other dimension scales" % (path, k))
             elif not same_array(oa.attrs[k], ob.attrs[k]):
                 fails.append("attribute %s@%s: %r vs %r" % (path, k, oa.attrs[k], ob.attrs[k]))
 

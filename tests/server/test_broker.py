@@ -164,7 +164,8 @@ class BrokerTest(ServerTest):
         ready = api.get("/readyz").json()
         self.assertTrue(ready["broker"]["connected"], ready)
         self.assertEqual(ready["broker"]["workers"], 3, ready)
-        self.assertEqual(self.metric(api, "rotordem_broker_stream_length"), 0)
+        bh.wait_until(lambda: self.metric(api, "rotordem_broker_stream_length") == 0, 10,
+                      "an empty stream")
 
     def test_worker_scope(self):
         api = self.cluster(workers=1)
@@ -213,7 +214,9 @@ class BrokerTest(ServerTest):
         self.assertGreaterEqual(claims, 1, "no worker claimed the killed worker's shard")
         speeds = api.request("GET", "/v1/jobs/%s/speeds" % job_id, headers=AUTH).json()
         self.assertEqual(sorted(s["index"] for s in speeds["speeds"]), list(range(12)))
-        self.assertEqual(self.metric(api, "rotordem_broker_pending"), 0)
+        # The gauges are read once a second (never on a request).
+        bh.wait_until(lambda: self.metric(api, "rotordem_broker_pending") == 0, 10,
+                      "no pending shard")
 
     def test_redis_restart_loses_nothing(self):
         api = self.cluster(workers=3, shard_speeds=2)
@@ -233,6 +236,10 @@ class BrokerTest(ServerTest):
         bh.wait_until(lambda: self.metric(api, "rotordem_workers") == 3, 20,
                       "the workers' heartbeats after the restart")
         self.assertEqual(self.metric(api, "rotordem_broker_connected"), 1)
+        log = api.log_text()
+        self.assertGreaterEqual(log.count("broker redis://127.0.0.1:%d/0: connected" % port), 2)
+        # The shards lost with Redis's memory were published again.
+        self.assertGreaterEqual(log.count("job %s: published" % job_id), 2, log[-3000:])
 
     def test_cancel_reaches_every_worker(self):
         api = self.cluster(workers=3, shard_speeds=1)
@@ -247,7 +254,8 @@ class BrokerTest(ServerTest):
         self.assertLess(time.monotonic() - started, 20)
         for w in self.workers:
             self.assertIn("cancelled while running", w.log_text(), w.name)
-        self.assertEqual(self.metric(api, "rotordem_broker_stream_length"), 0)
+        bh.wait_until(lambda: self.metric(api, "rotordem_broker_stream_length") == 0, 10,
+                      "an empty stream")
 
     def test_poison_shard_fails_after_max_deliveries(self):
         api = self.cluster(workers=0, shard_speeds=12)
