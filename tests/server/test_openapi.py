@@ -20,6 +20,7 @@ ROUTES = {"/livez": {"get"}, "/readyz": {"get"}, "/metrics": {"get"},
           "/v1/jobs/{id}/cancel": {"post"}, "/v1/jobs/{id}/result": {"get"},
           "/v1/jobs/{id}/result.h5": {"get"}, "/v1/jobs/{id}/speeds/{k}/{series}": {"get"},
           "/v1/jobs/{id}/speeds": {"get"}, "/v1/jobs/{id}/document": {"get"}, "/v1/examples": {"get"}, "/v1/examples/{name}": {"get"},
+          "/v1/worker/jobs/{id}/shards/{k}": {"post"},
           "/": {"get"}, "/dashboard/{file}": {"get"}}
 
 with open(os.path.join(harness.SOURCE_DIR, "api", "openapi.json")) as f:
