@@ -25,7 +25,8 @@ namespace fs = std::filesystem;
 constexpr auto kTick = std::chrono::seconds(1);
 constexpr auto kRedisTimeout = std::chrono::milliseconds(3000);
 constexpr int kCancelKeySeconds = 86400;
-constexpr const char* kPendingScan = "100000";  // XPENDING / XRANGE page: more shards than any queue holds
+constexpr std::size_t kScanPageSize = 10000;  // entries per XRANGE / XPENDING call
+constexpr const char* kScanPage = "10000";
 
 std::string document_key(const std::string& id) { return "rotordem:job:" + id; }
 
@@ -300,22 +301,33 @@ void Broker::tick() {
     }
     // The stream first, the results second: a shard in neither is truly lost (a worker posts
     // its result before it deletes the entry).
-    const RedisValue entries = redis_.checked({"XRANGE", stream, "-", "+", "COUNT", kPendingScan});
     std::map<std::string, std::map<int, std::string>> in_stream;  // job -> shard -> entry id
-    for (const RedisValue& e : entries.elements) {
-      if (e.elements.size() < 2) continue;
-      const auto f = field_map(e.elements[1]);
-      const auto job = f.find("job");
-      if (job == f.end()) continue;
-      const auto shard = f.find("shard");
-      in_stream[job->second->str][to_int(shard == f.end() ? nullptr : shard->second, -1)] =
-          e.elements[0].str;
+    for (std::string start = "-";;) {
+      const RedisValue entries =
+          redis_.checked({"XRANGE", stream, start, "+", "COUNT", kScanPage});
+      for (const RedisValue& e : entries.elements) {
+        if (e.elements.size() < 2) continue;
+        const auto f = field_map(e.elements[1]);
+        const auto job = f.find("job");
+        if (job == f.end()) continue;
+        const auto shard = f.find("shard");
+        in_stream[job->second->str][to_int(shard == f.end() ? nullptr : shard->second, -1)] =
+            e.elements[0].str;
+      }
+      if (entries.elements.size() < kScanPageSize) break;
+      start = "(" + entries.elements.back().elements[0].str;
     }
     std::set<std::string> pending_ids;
-    const RedisValue pending =
-        redis_.checked({"XPENDING", stream, group, "-", "+", kPendingScan});
-    for (const RedisValue& p : pending.elements) {
-      if (!p.elements.empty()) pending_ids.insert(p.elements[0].str);
+    for (std::string start = "-";;) {
+      const RedisValue pending =
+          redis_.checked({"XPENDING", stream, group, start, "+", kScanPage});
+      for (const RedisValue& p : pending.elements) {
+        if (!p.elements.empty()) pending_ids.insert(p.elements[0].str);
+      }
+      if (pending.elements.size() < kScanPageSize || pending.elements.back().elements.empty()) {
+        break;
+      }
+      start = "(" + pending.elements.back().elements[0].str;
     }
 
     std::vector<std::string> merge, fail, cancelled;

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -303,7 +304,10 @@ void Worker::process(const Delivery& d) {
              "deleted): shard dropped");
     return acknowledge(d);
   }
-  api::LoadResult<core::JobDesc> loaded = api::load_job_text(document.str);
+  // The API node checked the job against its own limits; the worker takes it as accepted.
+  api::JobLimits limits;
+  limits.max_speeds = std::numeric_limits<int>::max();
+  api::LoadResult<core::JobDesc> loaded = api::load_job_text(document.str, limits);
   if (!loaded.ok()) {
     std::string reason = "the job document does not load on the worker:";
     for (const api::Issue& i : loaded.errors) reason += " " + i.pointer + ": " + i.message + ";";
@@ -329,12 +333,17 @@ void Worker::process(const Delivery& d) {
   std::atomic<bool> stop_run{false};
   std::atomic<bool> cancel_seen{false};
   std::atomic<bool> done{false};
+  std::mutex done_mutex;
+  std::condition_variable done_signal;  // ends the keeper's wait at once when the run ends
   std::thread keeper([&] {
     const auto touch_every = std::chrono::duration_cast<Clock::duration>(
         std::chrono::duration<double>(o_.visibility_s / 4.0));
     auto next_touch = Clock::now() + touch_every;
-    while (!done) {
-      std::this_thread::sleep_for(kCancelPoll);
+    while (true) {
+      {
+        std::unique_lock lock(done_mutex);
+        if (done_signal.wait_for(lock, kCancelPoll, [&] { return done.load(); })) break;
+      }
       if (g_stop) stop_run = true;
       try {
         if (side_.checked({"EXISTS", std::string(kCancelPrefix) + d.job}).integer > 0) {
@@ -360,7 +369,11 @@ void Worker::process(const Delivery& d) {
   } catch (const std::exception& e) {
     error = e.what();
   }
-  done = true;
+  {
+    const std::lock_guard lock(done_mutex);
+    done = true;
+  }
+  done_signal.notify_all();
   keeper.join();
   {
     const std::lock_guard lock(state_mutex_);
@@ -552,6 +565,7 @@ int worker_main(int argc, char** argv) {
   }
   if (o.check) return check(o);
   H5::Exception::dontPrint();
+  set_log_program("rotordem worker");
   std::signal(SIGPIPE, SIG_IGN);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);

@@ -7,6 +7,12 @@
 
 namespace rotordem::server {
 
+namespace {
+const char* g_program = "rotordem serve";  // set once, before any thread logs
+}  // namespace
+
+void set_log_program(const char* program) { g_program = program; }
+
 void log_line(std::string_view message) {
   static std::mutex mutex;
   const auto now = std::chrono::system_clock::now();
@@ -18,7 +24,7 @@ void log_line(std::string_view message) {
   char stamp[32];
   std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%S", &utc);
   const std::lock_guard lock(mutex);
-  std::fprintf(stderr, "%s.%03dZ rotordem serve: %.*s\n", stamp, static_cast<int>(millis),
+  std::fprintf(stderr, "%s.%03dZ %s: %.*s\n", stamp, static_cast<int>(millis), g_program,
                static_cast<int>(message.size()), message.data());
   std::fflush(stderr);
 }
