@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "server/http/cors.h"
 #include "server/http/log.h"
 
 namespace rotordem::server {
@@ -162,6 +163,11 @@ class Session : public std::enable_shared_from_this<Session> {
     reply.message =
         context_.router.problem_response(problem, target.substr(0, target.find('?')),
                                          has_header ? parser_->get().version() : 11, false);
+    // A page of an allowed origin can read why (the router adds these to every other answer).
+    if (has_header) {
+      std::visit([&](auto& m) { add_cors_headers(m.base(), parser_->get(), context_.config); },
+                 reply.message);
+    }
     lingering_ = true;
     send(std::move(reply));
   }

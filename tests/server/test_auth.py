@@ -213,6 +213,21 @@ class AuthTest(SharedServerTest):
             self.assertNotIn("access-control-allow-origin", r.headers, origin)
             self.assertIn("Origin", r.headers["vary"])
 
+    def test_early_answers_carry_cors_headers(self):
+        # A 413 is answered before the body is read (session.cc, reject()): the page of an
+        # allowed origin must still be able to read it. (A 431 cannot: the header that would
+        # name the origin is the part that was not read.)
+        body = b"[" + b"0," * (5 << 20) + b"0]"
+        r = self.as_("alice", "POST", "/v1/jobs", body,
+                     headers={"Origin": ALLOWED, "Content-Type": "application/json"})
+        self.assertProblem(r, 413, "body-too-large")
+        self.assertEqual(r.headers["access-control-allow-origin"], ALLOWED)
+        self.assertIn("Origin", r.headers["vary"])
+        r = self.as_("alice", "POST", "/v1/jobs", body,
+                     headers={"Origin": EVIL, "Content-Type": "application/json"})
+        self.assertEqual(r.status, 413)
+        self.assertNotIn("access-control-allow-origin", r.headers)
+
     def test_cross_origin_state_change_is_refused_even_with_a_token(self):
         job_id = self.submit_as("alice", long_job(name="cross-origin"))
         for headers in ({"Origin": EVIL}, dict(bearer("alice"), Origin=EVIL),
