@@ -36,6 +36,7 @@ add_library(rotordem_core STATIC
   study/floquet.cc
   study/modes.cc
   study/modes_linear.cc
+  study/runup.cc
   study/sweep.cc
 )
 target_include_directories(rotordem_core PUBLIC ${PROJECT_SOURCE_DIR})

@@ -9,6 +9,7 @@ add_executable(rotordem
   cli_campbell.cc
   cli_continue.cc
   cli_modes.cc
+  cli_runup.cc
   cli_simulate.cc
   cli_sweep.cc
   main.cc

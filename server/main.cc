@@ -15,6 +15,7 @@ int token_hash_main(int argc, char** argv);  // server/http/auth.cc
 namespace rotordem::cli {
 int modes_main(int argc, char** argv);     // server/cli_modes.cc
 int continue_main(int argc, char** argv);  // server/cli_continue.cc
+int runup_main(int argc, char** argv);     // server/cli_runup.cc
 }  // namespace rotordem::cli
 
 namespace {
@@ -30,6 +31,8 @@ Commands:
   modes SCENE.json      natural frequencies and mode shapes (lateral, torsion), span reduction
   continue SCENE.json   trace a periodic orbit in speed (stable and unstable), its Floquet
                         multipliers and bifurcations (fold, period doubling, Neimark-Sacker)
+  runup SCENE.json      run-up / coast-down at a constant acceleration: order tracking (Bode,
+                        polar) and the waterfall of spectra against speed
   serve                 start the HTTP service (job queue, worker pool, JSON and HDF5 results)
   healthcheck           GET /livez of a running server; exit 0 on 200 (container HEALTHCHECK)
   token-hash            the SHA-256 of an API token for serve's tokens file (--generate: a new one)
@@ -52,6 +55,7 @@ int main(int argc, char** argv) {
   if (command == "validate") return rotordem::cli::validate_main(argc, argv);
   if (command == "modes") return rotordem::cli::modes_main(argc, argv);
   if (command == "continue") return rotordem::cli::continue_main(argc, argv);
+  if (command == "runup") return rotordem::cli::runup_main(argc, argv);
 #ifdef ROTORDEM_WITH_SERVER
   if (command == "serve") return rotordem::server::serve_main(argc, argv);
   if (command == "healthcheck") return rotordem::server::healthcheck_main(argc, argv);

@@ -32,3 +32,9 @@ add_executable(continuation_tests continuation_test.cc)
 target_link_libraries(continuation_tests PRIVATE rotordem_core GTest::gtest_main rotordem_warnings)
 gtest_discover_tests(continuation_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation
   TIMEOUT 120)
+
+# Run-up / coast-down order tracking on the linear Jeffcott (independent integration, FRF, passage).
+add_executable(runup_tests runup_test.cc)
+target_link_libraries(runup_tests PRIVATE rotordem_core rotordem_test_scenes GTest::gtest_main
+  rotordem_warnings)
+gtest_discover_tests(runup_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation TIMEOUT 120)
