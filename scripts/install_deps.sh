@@ -24,6 +24,11 @@ packages=(
   libudunits2-0          # tests: every HDF5 `units` parses with UDUNITS-2
   libhiredis-dev         # server: Redis client for the Streams broker (serve --broker, worker)
   redis-server           # tests/server: the multi-worker tests start a real Redis 7
+  # tests/container (opt-in, ROTORDEM_CONTAINER_TESTS=1): the Dockerfile built and run with
+  # podman (runc: crun fails on hybrid cgroups here), the Debian base images made by debootstrap
+  # (no image registry is reachable), deploy/compose.yaml run by podman-compose, whose services
+  # find each other by name through the CNI dnsname plugin.
+  podman runc debootstrap podman-compose golang-github-containernetworking-plugin-dnsname
 )
 
 # The dashboard's build (npm ci of clients/dashboard) and its browser test (headless Chromium
