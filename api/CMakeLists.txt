@@ -9,6 +9,7 @@ add_library(rotordem_api STATIC
   result_json.cc
   scene_json.cc
   schema.cc
+  study_job.cc
   study_json.cc
   sweep_output.cc
   version.cc

@@ -65,6 +65,7 @@ add_library(rotordem_server STATIC
   serve.cc
   session.cc
   sha256.cc
+  study_jobs.cc
   worker_pool.cc
   gzip.cc
   router_live.cc

@@ -6,9 +6,11 @@
 
 #include "api/job_json.h"
 #include "api/json_text.h"
+#include "api/study_job.h"
 #include "core/study/sweep.h"
 #include "server/http/log.h"
 #include "server/http/result_files.h"
+#include "server/http/study_jobs.h"
 
 namespace rotordem::server {
 
@@ -186,9 +188,27 @@ SubmitResult JobService::submit(std::string_view body, const std::string& idempo
     out.problem = malformed_json(body);
     return out;
   }
+  std::optional<api::Issue> kind_error;
+  const std::optional<api::StudyKind> kind = api::study_kind(doc, kind_error);
+  if (kind_error) {
+    Problem p = make_problem("invalid-job", "the job document has 1 error, first " +
+                                                kind_error->pointer + ": " + kind_error->message);
+    p.extensions["errors"] = issues_json({*kind_error});
+    out.problem = std::move(p);
+    return out;
+  }
+  if (kind) {
+    StudyAdmission admission = admit_study_job(doc, config_.limits);
+    if (admission.problem) {
+      out.problem = std::move(admission.problem);
+      return out;
+    }
+    return enqueue(doc, body, idempotency_key, owner, admission.name, admission.cost,
+                   admission.warnings, 1);
+  }
   api::JobLimits limits;
   limits.max_speeds = config_.limits.max_speeds;
-  api::LoadResult<core::JobDesc> loaded = api::load_job(doc, limits);
+  api::LoadResult<core::JobDesc> loaded = api::load_job(api::sweep_document(doc), limits);
   if (!loaded.ok()) {
     Problem p = make_problem(
         "invalid-job", "the job document has " + std::to_string(loaded.errors.size()) +
@@ -214,7 +234,15 @@ SubmitResult JobService::submit(std::string_view body, const std::string& idempo
     out.problem = std::move(p);
     return out;
   }
+  return enqueue(doc, body, idempotency_key, owner, job.name, cost_json(cost), loaded.warnings,
+                 static_cast<int>(job.sweep.speeds_rpm.size()));
+}
 
+SubmitResult JobService::enqueue(const json& doc, std::string_view body,
+                                 const std::string& idempotency_key, const std::string& owner,
+                                 const std::string& name, const json& cost,
+                                 const std::vector<api::Issue>& warnings, int speeds_total) {
+  SubmitResult out;
   const std::lock_guard lock(submit_mutex_);
   if (!idempotency_key.empty()) {
     if (std::optional<JobRecord> existing = store_.find_by_idempotency_key(idempotency_key)) {
@@ -255,15 +283,15 @@ SubmitResult JobService::submit(std::string_view body, const std::string& idempo
   }
   JobRecord record;
   record.id = new_id();
-  record.name = job.name;
+  record.name = name;
   record.state = JobState::queued;
   record.document = std::string(body);
   record.idempotency_key = idempotency_key;
   record.owner = owner;
   record.submitted_ms = now_ms();
-  record.cost_json = json_text(cost_json(cost));
-  record.warnings_json = json_text(issues_json(loaded.warnings));
-  record.speeds_total = static_cast<int>(job.sweep.speeds_rpm.size());
+  record.cost_json = json_text(cost);
+  record.warnings_json = json_text(issues_json(warnings));
+  record.speeds_total = speeds_total;
   record.seq = store_.insert(record);
   record.updated_ms = record.submitted_ms;
   // Cannot fail: only submissions push, under this mutex, and the queue is not full.

@@ -86,6 +86,12 @@ class JobService {
 
  private:
   std::string new_id();
+  // The checked document's idempotency, draining and queue checks, then stored and queued
+  // (shared by the sweep and the study kinds).
+  SubmitResult enqueue(const nlohmann::json& doc, std::string_view body,
+                       const std::string& idempotency_key, const std::string& owner,
+                       const std::string& name, const nlohmann::json& cost,
+                       const std::vector<core::CompileIssue>& warnings, int speeds_total);
 
   JobStore& store_;
   JobQueue& queue_;

@@ -8,12 +8,14 @@
 #include <system_error>
 
 #include "api/job_json.h"
+#include "api/study_job.h"
 #include "api/sweep_output.h"
 #include "core/study/sweep.h"
 #include "server/http/cpu_quota.h"
 #include "server/http/log.h"
 #include "server/http/problem.h"
 #include "server/http/result_files.h"
+#include "server/http/study_jobs.h"
 
 namespace rotordem::server {
 
@@ -106,9 +108,10 @@ void WorkerPool::run_one(const std::string& id, RunningJob& running) {
   const std::optional<JobRecord> record = store_.get(id);
   if (!record || record->state != JobState::queued) return;  // cancelled (or deleted) meanwhile
 
+  if (run_study_kind(id, *record, running)) return;
   api::JobLimits limits;
   limits.max_speeds = config_.limits.max_speeds;
-  api::LoadResult<core::JobDesc> loaded = api::load_job_text(record->document, limits);
+  api::LoadResult<core::JobDesc> loaded = api::load_job_text(api::sweep_document(record->document), limits);
   if (!loaded.ok()) {
     if (!store_.mark_running(id, 0)) return;
     JobOutcome outcome;
@@ -217,6 +220,56 @@ void WorkerPool::run_one(const std::string& id, RunningJob& running) {
     log_line("job " + id + " " + std::string(to_string(outcome.state)) +
              (outcome.error_reason.empty() ? "" : ": " + outcome.error_reason));
   }
+}
+
+bool WorkerPool::run_study_kind(const std::string& id, const JobRecord& record,
+                                RunningJob& running) {
+  json doc;
+  try {
+    doc = json::parse(record.document);
+  } catch (const json::exception&) {
+    return false;  // load_job_text reports it
+  }
+  std::optional<api::Issue> kind_error;
+  if (!api::study_kind(doc, kind_error)) return false;
+  if (!store_.mark_running(id, 1)) return true;
+  log_line("job " + id + " running (attempt " + std::to_string(record.attempts + 1) + ", " +
+           doc.value("kind", std::string()) + ")");
+  JobOutcome outcome;
+  try {
+    outcome = run_study_job(id, doc, job_directory(jobs_dir_, id), running.cancel,
+                            [&](double fraction, double rpm) {
+                              JobProgress p;
+                              p.speeds_done = 0;
+                              p.speeds_total = 1;
+                              p.current_speed_rpm = rpm;
+                              (void)fraction;
+                              try {
+                                store_.set_progress(id, p);
+                              } catch (const std::exception& e) {
+                                log_line("job " + id + ": progress not recorded: " + e.what());
+                              }
+                            });
+    metrics_.add_steps(outcome.steps);
+    if (outcome.state == JobState::cancelled && running.requeue) {
+      store_.requeue(id);
+      log_line("job " + id + " stopped by the drain, queued again");
+      return true;
+    }
+  } catch (const std::exception& e) {
+    outcome = JobOutcome{};
+    outcome.state = JobState::failed;
+    outcome.error_reason = std::string("the job failed while running: ") +
+                           redact_paths(e.what(), jobs_dir_.parent_path());
+    std::error_code ignored;
+    fs::remove_all(job_directory(jobs_dir_, id), ignored);  // a part written is no result
+  }
+  if (store_.finish(id, outcome)) {
+    metrics_.job_finished(std::string(to_string(outcome.state)));
+    log_line("job " + id + " " + std::string(to_string(outcome.state)) +
+             (outcome.error_reason.empty() ? "" : ": " + outcome.error_reason));
+  }
+  return true;
 }
 
 void WorkerPool::drain(std::chrono::duration<double> grace) {

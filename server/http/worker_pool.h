@@ -60,6 +60,9 @@ class WorkerPool {
 
   void worker_main();
   void run_one(const std::string& id, RunningJob& running);
+  // A study kind (continuation, campbell, runup: server/http/study_jobs.h) is run here;
+  // false for a sweep document.
+  bool run_study_kind(const std::string& id, const JobRecord& record, RunningJob& running);
 
   JobStore& store_;
   JobQueue& queue_;

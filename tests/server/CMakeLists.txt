@@ -32,6 +32,7 @@ set(_rotordem_server_tests
   drain 240 1
   faults 360 1
   auth 180 0
+  study_kinds 180 0
 )
 while(_rotordem_server_tests)
   list(POP_FRONT _rotordem_server_tests name timeout serial)
