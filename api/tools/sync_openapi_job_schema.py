@@ -14,8 +14,10 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SCHEMA = os.path.join(ROOT, "api", "schema", "job.schema.json")
+# The study job kinds (continuation, campbell, runup): the other request body of POST /v1/jobs.
+STUDY_SCHEMA = os.path.join(ROOT, "api", "schema", "study_job.schema.json")
 OPENAPI = os.path.join(ROOT, "api", "openapi.json")
-RENAME = {"Job": "JobDocument"}
+RENAME = {"Job": "JobDocument", "StudyJob": "StudyJobDocument"}
 
 
 def component_name(name):
@@ -37,9 +39,16 @@ def rewrite(node):
 
 
 def job_components():
-    with open(SCHEMA) as f:
-        schema = json.load(f)
-    return {component_name(k): rewrite(v) for k, v in schema["$defs"].items()}
+    out = {}
+    for path in (SCHEMA, STUDY_SCHEMA):
+        with open(path) as f:
+            schema = json.load(f)
+        for k, v in schema["$defs"].items():
+            v = rewrite(v)
+            # The scene's definitions are in both schemas: they must agree.
+            assert out.get(component_name(k), v) == v, k
+            out[component_name(k)] = v
+    return out
 
 
 def synced(document):

@@ -7,6 +7,7 @@
 #include <regex>
 #include <string>
 
+#include "api/study_job.h"
 #include "tests/api/test_util.h"
 
 namespace rotordem::api {
@@ -25,6 +26,8 @@ TEST(Schema, BundledFilesAreTheGeneratedSchemas) {
   EXPECT_EQ(read_json(source_path("api/schema/job.schema.json")), job_schema()) << kRegenerate;
   EXPECT_EQ(read_json(source_path("api/schema/run_config.schema.json")), run_config_schema())
       << kRegenerate;
+  EXPECT_EQ(read_json(source_path("api/schema/study_job.schema.json")), study_job_schema())
+      << kRegenerate;
 }
 
 bool is_quantity(const json& property) {
@@ -37,7 +40,8 @@ bool is_quantity(const json& property) {
 
 TEST(Schema, EveryPropertyIsDescribedAndQuantitiesHaveAUnit) {
   const std::regex unit(R"(\[[^\]]+\]$)");
-  for (const json& schema : {scene_schema(), job_schema(), run_config_schema()}) {
+  for (const json& schema :
+       {scene_schema(), job_schema(), run_config_schema(), study_job_schema()}) {
     for (const auto& [def_name, def] : schema.at("$defs").items()) {
       if (!def.contains("properties")) continue;
       EXPECT_FALSE(def.value("description", "").empty()) << def_name;

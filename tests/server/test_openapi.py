@@ -75,7 +75,8 @@ class OpenApiTest(ServerTest):
         r = subprocess.run([sys.executable, tool, "--check"], capture_output=True, text=True)
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         body = DOCUMENT["paths"]["/v1/jobs"]["post"]["requestBody"]["content"]["application/json"]
-        self.assertEqual(body["schema"], {"$ref": "#/components/schemas/JobDocument"})
+        self.assertEqual(body["schema"], {"oneOf": [{"$ref": "#/components/schemas/JobDocument"},
+                                                    {"$ref": "#/components/schemas/StudyJobDocument"}]})
         self.assertFalse(DOCUMENT["components"]["schemas"]["JobDocument"]["additionalProperties"])
         if jsonschema is None:
             self.skipTest("python3-jsonschema is not installed")

@@ -19,8 +19,23 @@ try:
     import h5py
 except ImportError:  # reported by the tests that need it
     h5py = None
+try:
+    import jsonschema
+except ImportError:
+    jsonschema = None
 
 LAYOUT = os.path.join(harness.SOURCE_DIR, "api", "HDF5_LAYOUT.md")
+with open(os.path.join(harness.SOURCE_DIR, "api", "openapi.json")) as f:
+    OPENAPI = json.load(f)
+
+
+def validate(instance, schema_name):
+    """Against api/openapi.json's components (closed objects: no undocumented field)."""
+    if jsonschema is None:
+        return
+    resolver = jsonschema.RefResolver.from_schema(OPENAPI)
+    jsonschema.Draft202012Validator({"$ref": "#/components/schemas/" + schema_name},
+                                    resolver=resolver).validate(instance)
 
 
 def rig_scene():
@@ -64,6 +79,7 @@ class StudyKindsTest(SharedServerTest):
     server_args = ("--workers", "1")
 
     def run_job(self, job):
+        validate(job, "StudyJobDocument")
         r = self.s.submit(job)
         self.assertEqual(r.status, 202, r)
         job_id = r.json()["id"]
@@ -72,6 +88,8 @@ class StudyKindsTest(SharedServerTest):
         self.assertIn("hdf5", done["links"])
         result = self.s.get("/v1/jobs/%s/result" % job_id)
         self.assertEqual(result.status, 200, result)
+        validate(result.json(), "StudyResult")
+        validate(done, "Job")
         return job_id, done, result.json()
 
     def h5(self, job_id):
