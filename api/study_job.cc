@@ -52,7 +52,7 @@ struct FieldsOf<ContinuationDesc> {
             {.description = "End speed (the branch ends when the speed leaves [from, to])",
              .unit = "rpm", .required = true, .min = 0.0, .exclusive_min = true});
     v.field("period", c.period,
-            {.description = "Revolutions per period of the orbit (1: synchronous)", .min = 1.0,
+            {.description = "Revolutions per period of the orbit (1: synchronous)", .unit = "rev", .min = 1.0,
              .max = 64.0});
     v.field("step_rpm", c.step_rpm,
             {.description = "Initial continuation step as a speed change", .unit = "rpm",
@@ -63,13 +63,14 @@ struct FieldsOf<ContinuationDesc> {
             {.description = "Bifurcation speeds are located to within this", .unit = "rpm",
              .min = 0.0, .exclusive_min = true});
     v.field("steps_per_revolution", c.steps_per_revolution,
-            {.description = "Fixed RK4 steps per revolution of the shooting map", .min = 8.0,
+            {.description = "Fixed RK4 steps per revolution of the shooting map", .unit = "1/rev",
+             .min = 8.0,
              .max = 100000.0});
     v.field("warmup_revolutions", c.warmup_revolutions,
             {.description = "Revolutions from the scene's initial state before the first Newton",
-             .min = 0.0, .max = 100000.0});
+             .unit = "rev", .min = 0.0, .max = 100000.0});
     v.field("max_points", c.max_points,
-            {.description = "Most branch points", .min = 2.0, .max = 20000.0});
+            {.description = "Most branch points", .unit = "-", .min = 2.0, .max = 20000.0});
   }
 };
 
@@ -91,7 +92,7 @@ struct FieldsOf<core::CampbellOptions> {
             {.description = "Grid step", .unit = "rpm", .required = true, .min = 0.0,
              .exclusive_min = true});
     v.field("max_modes", c.max_modes,
-            {.description = "Lowest damped modes kept per speed", .min = 1.0, .max = 64.0});
+            {.description = "Lowest damped modes kept per speed", .unit = "-", .min = 1.0, .max = 64.0});
     v.field("orders", c.orders,
             {.description = "Orders of the running speed for the critical speeds", .unit = "-",
              .min = 0.0, .exclusive_min = true, .min_items = 1});
@@ -126,18 +127,20 @@ struct FieldsOf<core::RunupOptions> {
             {.description = "Elements whose x and y are tracked (default: every moving one)",
              .name = true, .unique_items = true});
     v.field("steps_per_revolution", r.steps_per_revolution,
-            {.description = "RK4 steps per revolution at the highest speed", .min = 8.0,
+            {.description = "RK4 steps per revolution at the highest speed", .unit = "1/rev",
+             .min = 8.0,
              .max = 100000.0});
     v.field("settle_revolutions", r.settle_revolutions,
-            {.description = "Revolutions at the start speed before the ramp", .min = 0.0,
+            {.description = "Revolutions at the start speed before the ramp", .unit = "rev",
+             .min = 0.0,
              .max = 100000.0});
     v.field("samples_per_revolution", r.samples_per_revolution,
-            {.description = "Angle-domain samples per revolution", .min = 8.0, .max = 4096.0});
+            {.description = "Angle-domain samples per revolution", .unit = "1/rev", .min = 8.0, .max = 4096.0});
     v.field("window_revolutions", r.window_revolutions,
             {.description = "Revolutions per order-tracking window (order resolution 1 / this)",
-             .min = 1.0, .max = 1024.0});
+             .unit = "rev", .min = 1.0, .max = 1024.0});
     v.field("hop_revolutions", r.hop_revolutions,
-            {.description = "Revolutions between window starts", .min = 1.0, .max = 1024.0});
+            {.description = "Revolutions between window starts", .unit = "rev", .min = 1.0, .max = 1024.0});
     v.field("waterfall_max_order", r.waterfall_max_order,
             {.description = "Highest order kept in the waterfall", .unit = "-", .min = 0.0});
   }
