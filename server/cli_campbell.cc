@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "api/scene_json.h"
+#include "api/study_job.h"
 #include "core/study/campbell.h"
 #include "server/cli_args.h"
 #include "server/cli_commands.h"
@@ -75,45 +76,7 @@ int campbell_main(ParsedArgs& args, const std::string& grid) {
     std::cerr << "rotordem modes: " << path << ": " << e.what() << "\n";
     return kExitInvalidInput;
   }
-  json speeds = json::array();
-  for (const core::CampbellSpeed& s : r.speeds) {
-    json modes = json::array();
-    for (const core::CampbellMode& m : s.modes) {
-      modes.push_back({{"frequency_hz", m.frequency_hz},
-                       {"damping_ratio", m.damping_ratio},
-                       {"log_decrement", m.log_decrement},
-                       {"stable", m.stable},
-                       {"whirl", m.whirl}});
-    }
-    speeds.push_back({{"speed_rpm", s.speed_rpm},
-                      {"stable", s.stable},
-                      {"eccentricity", s.eccentricity},
-                      {"modes", modes}});
-  }
-  json criticals = json::array();
-  for (const core::CriticalSpeed& c : r.critical_speeds) {
-    criticals.push_back({{"mode_rank", c.mode_rank + 1},
-                         {"order", c.order},
-                         {"speed_rpm", c.speed_rpm},
-                         {"frequency_hz", c.frequency_hz},
-                         {"whirl", c.whirl}});
-  }
-  json threshold = nullptr;
-  if (r.threshold_found) {
-    threshold = {{"speed_rpm", r.threshold_rpm},
-                 {"uncertainty_rpm", r.threshold_uncertainty_rpm},
-                 {"whirl_ratio", r.threshold_whirl_ratio}};
-  }
-  const json out = {{"scene", scene.value->name},
-                    {"campbell",
-                     {{"method", "damped lateral modes with the oil films linearised at the "
-                                 "static equilibrium of each speed (rotordem modes --rpm N at each "
-                                 "speed); modes followed by frequency rank"},
-                      {"orders", o.orders},
-                      {"speeds", speeds},
-                      {"critical_speeds", criticals},
-                      {"stability_threshold", threshold},
-                      {"warnings", r.warnings}}}};
+  const json out = {{"scene", scene.value->name}, {"campbell", api::campbell_json(o, r)}};
   std::cout << (args.has("compact") ? out.dump() : out.dump(2)) << std::endl;
   return kExitOk;
 }

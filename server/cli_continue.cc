@@ -1,17 +1,16 @@
 // rotordem continue SCENE.json --from RPM --to RPM [options]: pseudo-arclength continuation in
 // speed of a period-N orbit (core/study/continuation.h), its Floquet multipliers along the
 // branch and the located bifurcations, as JSON.
-#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <iostream>
-#include <numbers>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "api/scene_json.h"
+#include "api/study_job.h"
 #include "core/run/simulate.h"
 #include "core/study/continuation.h"
 #include "core/study/floquet.h"
@@ -25,9 +24,6 @@ int continue_main(int argc, char** argv);
 namespace {
 
 using nlohmann::json;
-
-// u = rpm / kParameterScaleRpm in the arclength norm: 1000 rpm weighs like one clearance.
-constexpr double kParameterScaleRpm = 1000.0;
 
 const std::vector<OptionSpec>& continue_options() {
   static const std::vector<OptionSpec> specs = {
@@ -48,11 +44,6 @@ const std::vector<OptionSpec>& continue_options() {
   return specs;
 }
 
-json multipliers_json(const std::vector<std::complex<double>>& mu) {
-  json out = json::array();
-  for (const auto& m : mu) out.push_back({m.real(), m.imag()});
-  return out;
-}
 
 }  // namespace
 
@@ -109,95 +100,25 @@ int continue_main(int argc, char** argv) {
     return kExitInvalidInput;
   }
 
-  const auto t0 = std::chrono::steady_clock::now();
-  const int n_rev = period.value_or(1);
-  core::FloquetOptions fo;
-  fo.steps_per_revolution = steps.value_or(fo.steps_per_revolution);
-  fo.warmup_revolutions = warmup.value_or(fo.warmup_revolutions);
-  const core::DemSpeedMap dem = core::dem_speed_map(model, n_rev, *from, fo);
-
-  // The start: the synchronous orbit by core::period_one_orbit (its warm-up and Newton); for
-  // N > 1 the warm-up alone, the continuation's Newton then corrects on the N-revolution map.
-  core::State start;
-  if (n_rev == 1) {
-    const core::FloquetResult f = core::period_one_orbit(model, *from, fo);
-    if (!f.converged) {
-      std::cerr << "rotordem continue: no synchronous orbit found at " << *from
-                << " rpm: " << f.reason << "\n";
-      return kExitDiverged;
-    }
-    start = f.orbit;
-  } else {
-    core::RunConfig cfg;
-    cfg.speed_rpm = *from;
-    start = core::initial_state(model, cfg);
-    start.contacts.assign(model.contacts.size(), core::ContactHistory{});
-    if (!core::advance_revolutions(model, *from, fo.warmup_revolutions, fo, start)) {
-      std::cerr << "rotordem continue: the warm-up at " << *from << " rpm diverged\n";
-      return kExitDiverged;
-    }
+  api::ContinuationDesc d;
+  d.from_rpm = *from;
+  d.to_rpm = *to;
+  d.period = period.value_or(d.period);
+  d.step_rpm = step_rpm.value_or(d.step_rpm);
+  d.max_step_rpm = max_step_rpm.value_or(d.max_step_rpm);
+  d.tolerance_rpm = tol_rpm.value_or(d.tolerance_rpm);
+  d.steps_per_revolution = steps.value_or(d.steps_per_revolution);
+  d.warmup_revolutions = warmup.value_or(d.warmup_revolutions);
+  d.max_points = max_points.value_or(d.max_points);
+  bool found_start = false;
+  std::string failure;
+  // The same branch and JSON as the server's `continuation` job kind (api/study_job.h).
+  json out = api::continuation_json(model, d, nullptr, found_start, failure);
+  if (!found_start) {
+    std::cerr << "rotordem continue: " << failure << "\n";
+    return kExitDiverged;
   }
-
-  core::ContinuationOptions co;
-  co.p_min = std::min(*from, *to);
-  co.p_max = std::max(*from, *to);
-  co.direction = *to > *from ? +1 : -1;
-  co.parameter_scale = kParameterScaleRpm;
-  co.initial_step = step_rpm.value_or(25.0) / kParameterScaleRpm;
-  co.max_step = max_step_rpm.value_or(200.0) / kParameterScaleRpm;
-  co.min_step = std::min(co.initial_step, 1e-3 / kParameterScaleRpm);
-  co.locate_tolerance = tol_rpm.value_or(0.01);
-  co.max_points = max_points.value_or(co.max_points);
-  const core::Branch branch = core::continue_branch(dem.map, dem.pack(start), *from, co);
-
-  json points = json::array();
-  for (const core::BranchPoint& p : branch.points) {
-    const double max_mod = p.multipliers.empty() ? 0.0 : std::abs(p.multipliers.front());
-    const std::vector<double> ecc =
-        core::dem_orbit_peak_eccentricity(model, dem.unpack(p.z), p.p, n_rev, fo);
-    points.push_back({{"speed_rpm", p.p},
-                      {"period_s", n_rev * 2.0 * std::numbers::pi / core::rpm_to_rad_s(p.p)},
-                      {"stable", p.stable},
-                      {"num_unstable_multipliers", p.num_unstable},
-                      {"max_modulus", max_mod},
-                      {"multipliers_re_im", multipliers_json(p.multipliers)},
-                      {"peak_eccentricity_ratio", ecc},
-                      {"newton_iterations", p.corrector_iterations},
-                      {"residual", p.residual}});
-  }
-  json bifurcations = json::array();
-  for (const core::BifurcationPoint& b : branch.bifurcations) {
-    json j = {{"type", core::to_string(b.kind)},
-              {"speed_rpm", b.p},
-              {"uncertainty_rpm", b.p_uncertainty},
-              {"located", b.located},
-              {"after_point", b.after_index},
-              {"multipliers_re_im", multipliers_json(b.point.multipliers)}};
-    if (!b.note.empty()) j["note"] = b.note;
-    bifurcations.push_back(j);
-  }
-  json bearings = json::array();
-  for (const core::Bearing& b : model.bearings) bearings.push_back(b.name);
-  const double elapsed =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const json out = {
-      {"scene", scene.value->name},
-      {"period_revolutions", n_rev},
-      {"method",
-       {{"map", "N-revolution map at constant speed, RK4, fixed steps"},
-        {"steps_per_revolution", fo.steps_per_revolution},
-        {"jacobian", "forward differences (one map evaluation per state component)"},
-        {"continuation", "pseudo-arclength in (state / clearance, speed / 1000 rpm)"},
-        {"locate_tolerance_rpm", co.locate_tolerance}}},
-      {"bearings", bearings},
-      {"from_rpm", *from},
-      {"to_rpm", *to},
-      {"branch", points},
-      {"bifurcations", bifurcations},
-      {"stop_reason", branch.stop_reason},
-      {"reached_end", branch.reached_end},
-      {"map_evaluations", branch.map_evaluations},
-      {"elapsed_s", elapsed}};
+  out["scene"] = scene.value->name;
   const std::string body = args.has("compact") ? out.dump() : out.dump(2);
   if (const auto file = args.get("out")) {
     std::ofstream f(*file);
@@ -209,7 +130,7 @@ int continue_main(int argc, char** argv) {
   } else {
     std::cout << body << std::endl;
   }
-  return branch.points.empty() ? kExitDiverged : kExitOk;
+  return out["branch"].empty() ? kExitDiverged : kExitOk;
 }
 
 }  // namespace rotordem::cli
