@@ -73,6 +73,7 @@ add_library(rotordem_server STATIC
   session.cc
   sha256.cc
   shard_codec.cc
+  study_jobs.cc
   worker_pool.cc
   gzip.cc
   router_live.cc
