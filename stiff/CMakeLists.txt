@@ -5,7 +5,7 @@
 find_path(SUNDIALS_INCLUDE_DIR cvode/cvode.h REQUIRED)
 find_library(SUNDIALS_CVODE_LIBRARY sundials_cvode REQUIRED)
 
-add_library(rotordem_stiff STATIC cvode_solver.cc)
+add_library(rotordem_stiff STATIC cvode_solver.cc second_order_solver.cc)
 target_include_directories(rotordem_stiff PUBLIC ${PROJECT_SOURCE_DIR}
   SYSTEM PRIVATE ${SUNDIALS_INCLUDE_DIR})
 target_link_libraries(rotordem_stiff PUBLIC rotordem_core PRIVATE ${SUNDIALS_CVODE_LIBRARY}

@@ -1,4 +1,5 @@
 #include "stiff/cvode_solver.h"
+#include "stiff/second_order_solver.h"
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
@@ -26,13 +27,18 @@ class CvodeSolver final : public core::StiffSolver {
     y_ = N_VNew_Serial(n_, ctx_);
     dky_ = N_VNew_Serial(n_, ctx_);
     atol_ = N_VNew_Serial(n_, ctx_);
-    mat_ = SUNDenseMatrix(n_, n_, ctx_);
+    blocks_ = opt_.analytic_jacobian;
+    mat_ = blocks_ ? make_second_order_matrix(n_ / 2, ctx_) : SUNDenseMatrix(n_, n_, ctx_);
     if (y_ == nullptr || dky_ == nullptr || atol_ == nullptr || mat_ == nullptr) {
       ok_ = false;
       error_ = "SUNDIALS allocation failed";
       return;
     }
-    ls_ = SUNLinSol_Dense(y_, mat_, ctx_);
+    // With the core's Jacobian the matrices are second-order block matrices and the Newton
+    // matrix I - gamma J is solved through its n x n velocity Schur complement
+    // (stiff/second_order_solver.h); the solver's own difference quotients need the dense ones.
+    ls_ = blocks_ ? make_second_order_linear_solver(n_ / 2, ctx_)
+                  : SUNLinSol_Dense(y_, mat_, ctx_);
     mem_ = CVodeCreate(CV_BDF, ctx_);
     ok_ = ls_ != nullptr && mem_ != nullptr;
     if (!ok_) error_ = "CVodeCreate failed";
@@ -118,8 +124,9 @@ class CvodeSolver final : public core::StiffSolver {
   static int jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix jac, void* data,
                       N_Vector, N_Vector, N_Vector) {
     auto* self = static_cast<CvodeSolver*>(data);
-    return self->sys_.jacobian(t, N_VGetArrayPointer(y), N_VGetArrayPointer(fy),
-                               SM_DATA_D(jac))
+    second_order_set_upper(jac, 0.0, 1.0);  // dq'/dq = 0, dq'/dv = I
+    return self->sys_.jacobian_blocks(t, N_VGetArrayPointer(y), N_VGetArrayPointer(fy),
+                                      second_order_block_a(jac), second_order_block_b(jac))
                ? 0
                : 1;
   }
@@ -139,6 +146,7 @@ class CvodeSolver final : public core::StiffSolver {
   core::StiffOptions opt_;
   int n_ = 0;
   bool ok_ = false, initialised_ = false;
+  bool blocks_ = true;  // second-order block matrices (else dense, for CVODE's own DQ)
   SUNContext ctx_ = nullptr;
   N_Vector y_ = nullptr, dky_ = nullptr, atol_ = nullptr;
   SUNMatrix mat_ = nullptr;

@@ -8,12 +8,14 @@
 // Jacobian and the contact root functions) and this library implements it; the CLI and the
 // server link it and call register_cvode() at startup.
 //
-// Configuration: CVODE BDF (orders 1-5, CV_BDF with Newton iteration), a dense direct linear
-// solver (SUNLinSol_Dense on a SUNDenseMatrix: the rotors here have tens to hundreds of DOFs,
-// O(n^3) per Jacobian update, O(n^2) per solve) with the core's Jacobian (dense, coloured
-// forward differences of the force evaluation), absolute tolerances per component (rtol 0), the
-// run's stop times, the contact gaps as root functions. Every CVODE object is created at setup;
-// a step allocates nothing.
+// Configuration: CVODE BDF (orders 1-5, CV_BDF with Newton iteration) with the core's
+// Jacobian blocks da/dq, da/dv (FirstOrderSystem::jacobian_blocks: the linear interactions'
+// constant part plus coloured differences of the nonlinear columns only) in a second-order
+// block matrix whose Newton matrix is solved through its n x n velocity Schur complement
+// (stiff/second_order_solver.h: Eigen's blocked LU of n x n instead of SUNDIALS' dense LU of
+// 2n x 2n; on turbine_generator.json, n = 159, this took bdf from 46 s to ~2-3 s per revolution),
+// absolute tolerances per component (rtol 0), the run's stop times, the contact gaps as root
+// functions. Every CVODE object is created at setup; a step allocates nothing.
 #pragma once
 
 #include <memory>

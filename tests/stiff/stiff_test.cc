@@ -7,6 +7,7 @@
 #include <sstream>
 #include <string>
 
+#include <Eigen/Dense>
 #include <gtest/gtest.h>
 
 #include "api/scene_json.h"
@@ -143,6 +144,125 @@ TEST_F(Stiff, BdfWithoutASolverSaysWhy) {
       core::simulate(*model, poincare_run(IntegratorKind::bdf, 12000.0, 1e-6, 1.0, 1.0, "disk"));
   EXPECT_NE(r.status, RunStatus::completed);
   EXPECT_NE(r.divergence.reason.find("rotordem_stiff"), std::string::npos) << r.divergence.reason;
+}
+
+}  // namespace
+}  // namespace rotordem
+
+namespace rotordem {
+namespace {
+
+// The Jacobian blocks (constant linear part + differences of the nonlinear columns only) agree
+// with plain forward differences of every column of the full force evaluation, on the
+// turbine-generator train (shaft operator, torsion links, four films, a rubbing seal, free-spin
+// unbalance) at its initial state and at a state pushed into the seal.
+TEST(StiffJacobian, BlocksMatchFullDifferencesOnTheTurbineTrain) {
+  std::ifstream in(std::string(ROTORDEM_SOURCE_DIR) + "/api/examples/turbine_generator.json");
+  std::stringstream text;
+  text << in.rdbuf();
+  auto loaded = api::load_scene_text(text.str());
+  ASSERT_TRUE(loaded.ok());
+  const core::Model& m = *loaded.model;
+  core::Workspace ws(m);
+  ws.drive.omega_run = ws.drive.omega_start = core::rpm_to_rad_s(3000.0);
+  core::FirstOrderSystem sys(m, ws);
+  const int n = m.num_dof, size = sys.size();
+  EXPECT_LT(sys.num_column_groups(), 8);  // 5 nonlinear elements x (x, y, spin): 3 colours
+  std::vector<double> y(size), f0(size), f1(size);
+  core::State s0;
+  s0.q = m.q0;
+  s0.v = m.v0;
+  sys.pack(s0, y.data());
+  for (int d = 0; d < n; ++d) y[n + d] += 1e-3 * std::sin(1.0 + d);  // a moving state
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 1) {  // the HP disk 5 um into its seal
+      const int e = m.element_index("hp_disk");
+      ASSERT_GE(e, 0);
+      y[m.dof[e]] += 3.5e-5;
+    }
+    ASSERT_TRUE(sys.rhs(0.001, y.data(), f0.data()));
+    ASSERT_TRUE(sys.rhs(0.001, y.data(), f0.data()));  // spin_accel of y itself
+    Eigen::MatrixXd a(n, n), b(n, n);
+    ASSERT_TRUE(sys.jacobian_blocks(0.001, y.data(), f0.data(), a.data(), b.data()));
+    double worst = 0.0;
+    std::string where;
+    for (int k = 0; k < 2; ++k) {
+      const Eigen::MatrixXd& blk = k == 0 ? a : b;
+      for (int c = 0; c < n; ++c) {
+        std::vector<double> yp = y;
+        const double h = 1e-5 * std::max(std::fabs(y[k * n + c]), k == 0 ? 1e-6 : 1e-3);
+        yp[k * n + c] += h;
+        // The spin acceleration a free-spin unbalance reads is the evaluation's before: the
+        // same (that of y) for both.
+        const std::vector<double> accel = ws.spin_accel;
+        ASSERT_TRUE(sys.rhs(0.001, yp.data(), f1.data()));
+        ws.spin_accel = accel;
+        for (int r = 0; r < n; ++r) {
+          const double fd = (f1[n + r] - f0[n + r]) / h;
+          const double scale = std::max(1.0, blk.row(r).cwiseAbs().maxCoeff());
+          const double e = std::fabs(fd - blk(r, c)) / scale;
+          if (e > worst) {
+            worst = e;
+            where = "block " + std::to_string(k) + " row " + std::to_string(r) + " (" +
+                    m.element_names[m.dof_element[r]] + ") col " + std::to_string(c) + " (" +
+                    m.element_names[m.dof_element[c]] + "): differences " + std::to_string(fd) +
+                    ", blocks " + std::to_string(blk(r, c));
+          }
+        }
+      }
+    }
+    EXPECT_LT(worst, 1e-4) << "pass " << pass << ": " << where;
+  }
+}
+
+}  // namespace
+}  // namespace rotordem
+
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_linearsolver.h>
+
+#include "stiff/second_order_solver.h"
+
+namespace rotordem {
+namespace {
+
+// The block matrix's operations and its Schur-complement solver give the dense solution of
+// M x = b for M = c J + I, J = [[0, I], [A, B]], as CVODE forms it (zero, Jacobian, copy,
+// scale-add-identity, setup, solve).
+TEST(StiffJacobian, SecondOrderSolverMatchesADenseSolve) {
+  const int n = 7;
+  SUNContext ctx = nullptr;
+  ASSERT_EQ(SUNContext_Create(nullptr, &ctx), 0);
+  SUNMatrix j = stiff::make_second_order_matrix(n, ctx);
+  SUNMatrix saved = SUNMatClone(j);
+  SUNLinearSolver ls = stiff::make_second_order_linear_solver(n, ctx);
+  Eigen::MatrixXd a = Eigen::MatrixXd::Random(n, n) * 1e3, b = Eigen::MatrixXd::Random(n, n);
+  ASSERT_EQ(SUNMatZero(j), 0);
+  stiff::second_order_set_upper(j, 0.0, 1.0);
+  Eigen::Map<Eigen::MatrixXd>(stiff::second_order_block_a(j), n, n) = a;
+  Eigen::Map<Eigen::MatrixXd>(stiff::second_order_block_b(j), n, n) = b;
+  ASSERT_EQ(SUNMatCopy(j, saved), 0);
+  ASSERT_EQ(SUNMatZero(j), 0);
+  ASSERT_EQ(SUNMatCopy(saved, j), 0);
+  const double gamma = 0.01;
+  ASSERT_EQ(SUNMatScaleAddI(-gamma, j), 0);
+  ASSERT_EQ(SUNLinSolSetup(ls, j), 0);
+  N_Vector x = N_VNew_Serial(2 * n, ctx), rhs = N_VNew_Serial(2 * n, ctx);
+  Eigen::VectorXd bv = Eigen::VectorXd::Random(2 * n);
+  for (int i = 0; i < 2 * n; ++i) NV_Ith_S(rhs, i) = bv[i];
+  ASSERT_EQ(SUNLinSolSolve(ls, j, x, rhs, 0.0), 0);
+  Eigen::MatrixXd m = Eigen::MatrixXd::Identity(2 * n, 2 * n);
+  m.topRightCorner(n, n) -= gamma * Eigen::MatrixXd::Identity(n, n);
+  m.bottomLeftCorner(n, n) -= gamma * a;
+  m.bottomRightCorner(n, n) -= gamma * b;
+  const Eigen::VectorXd dense = m.partialPivLu().solve(bv);
+  for (int i = 0; i < 2 * n; ++i) EXPECT_NEAR(NV_Ith_S(x, i), dense[i], 1e-12 * (1.0 + std::fabs(dense[i])));
+  N_VDestroy(x);
+  N_VDestroy(rhs);
+  SUNLinSolFree(ls);
+  SUNMatDestroy(saved);
+  SUNMatDestroy(j);
+  SUNContext_Free(&ctx);
 }
 
 }  // namespace

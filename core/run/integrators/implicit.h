@@ -1,14 +1,14 @@
 // Implicit (stiff) integration: what the core gives a stiff solver, and what it expects back.
 //
 // The core depends on Eigen only, so the solver itself lives outside it (rotordem_stiff,
-// stiff/: SUNDIALS CVODE, BDF orders 1-5 with a dense direct linear solver). The core owns
+// stiff/: SUNDIALS CVODE, BDF orders 1-5 with a direct linear solver). The core owns
 //   - the first-order form of the equations, y = [q; v], y' = [v; M^-1 F(t, q, v)]
 //     (FirstOrderSystem::rhs, the same evaluate_forces as every other method),
-//   - its Jacobian dy'/dy by finite differences of the force evaluation
-//     (FirstOrderSystem::jacobian: dq'/dq = 0 and dq'/dv = I are exact, the force blocks
-//     dF/dq, dF/dv are forward differences, one evaluation per column of q and of v; a
-//     column group of DOFs that no interaction couples shares one evaluation: the columns
-//     are coloured greedily from the interaction graph of the model),
+//   - its Jacobian (FirstOrderSystem::jacobian_blocks: dq'/dq = 0 and dq'/dv = I are exact and
+//     implied; the force blocks da/dq, da/dv are the linear interactions' constant part, exact
+//     from their coefficients, plus forward differences of the columns that a nonlinear
+//     interaction touches, coloured greedily so that columns whose nonlinear rows do not meet
+//     share one evaluation),
 //   - the root functions that locate contact onsets and separations (the gap of every
 //     contact pair, FirstOrderSystem::roots),
 //   - the run loop (core/run/implicit_step.cc, run_implicit_steps): sections and orbit samples
@@ -51,11 +51,24 @@ class FirstOrderSystem {
   // false when the forces are not finite (the solver then retries with a smaller step).
   bool rhs(double t, const double* y, double* ydot);
   // Dense Jacobian dy'/dy, column-major with leading dimension size(), at (t, y) whose y' is
-  // ydot (finite differences; see the header). Allocates nothing.
+  // ydot. Allocates nothing. The same numbers as jacobian_blocks().
   bool jacobian(double t, const double* y, const double* ydot, double* jac);
-  // Column groups used by jacobian() (each group costs one evaluation for its q columns and
-  // one for its v columns).
+  // The two force blocks of the Jacobian: a = da/dq, b = da/dv (a = M^-1 F), column-major
+  // n x n each (dq'/dq = 0 and dq'/dv = I are exact and not stored). The linear interactions
+  // (shaft beam operators with their stiffness-proportional damping, torsion and bending
+  // links, support springs; gravity and driven unbalance do not depend on the state) give a
+  // constant part, built once exactly from their coefficients (linear_jacobian_blocks); only
+  // the columns of DOFs that a nonlinear interaction (oil film, contact, free-spin unbalance)
+  // touches are forward differences of the force evaluation, with that constant part
+  // subtracted, so that columns whose nonlinear rows do not meet share one evaluation (one
+  // evaluation per colour for the q columns and one for the v columns). Allocates nothing.
+  bool jacobian_blocks(double t, const double* y, const double* ydot, double* a, double* b);
+  // Column groups used by jacobian_blocks() (each group costs one evaluation for its q columns
+  // and one for its v columns; DOFs without a nonlinear interaction need none).
   int num_column_groups() const { return num_groups_; }
+  // The constant (linear-interaction) part of the blocks.
+  const Eigen::MatrixXd& linear_block_a() const { return lin_a_; }
+  const Eigen::MatrixXd& linear_block_b() const { return lin_b_; }
 
   // Root functions: per contact pair, gap minus centre distance [m] (> 0 open).
   int num_roots() const { return static_cast<int>(m_.contacts.size()); }
@@ -72,11 +85,15 @@ class FirstOrderSystem {
  private:
   const Model& m_;
   Workspace& ws_;
-  Eigen::VectorXd q_, v_, f_, f0_;
+  Eigen::VectorXd q_, v_, f_, f0_, dq_;
+  Eigen::MatrixXd lin_a_, lin_b_;  // the linear interactions' part of da/dq, da/dv (constant)
+  Eigen::MatrixXd blk_a_, blk_b_;  // scratch of jacobian()
+  std::vector<double> spin_accel_saved_;  // the workspace's, restored around each evaluation
   bool column_touches(int column, int row) const { return touches_[column][row] != 0; }
 
-  std::vector<int> group_of_dof_;  // colour of each DOF's column
-  std::vector<std::vector<char>> touches_;  // [column][row]: an interaction couples them
+  std::vector<int> group_of_dof_;  // colour of each DOF's column (-1: linear only, no FD)
+  std::vector<std::vector<int>> group_columns_;  // the DOFs of each colour
+  std::vector<std::vector<char>> touches_;  // [column][row]: a nonlinear interaction couples them
   int num_groups_ = 0;
 };
 
