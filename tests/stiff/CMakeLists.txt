@@ -7,3 +7,9 @@ target_link_libraries(stiff_tests PRIVATE rotordem_stiff rotordem_api rotordem_c
 target_compile_definitions(stiff_tests PRIVATE
   ROTORDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(stiff_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS unit)
+
+# The rub-impact Jeffcott rotor with gravity of issue 14: automatic against RK4 at 800 and
+# 1600 steps per period (probe speeds 0.70-1.30 omega_n).
+add_executable(rub_gravity_tests rub_gravity_test.cc)
+target_link_libraries(rub_gravity_tests PRIVATE rotordem_stiff rotordem_core rotordem_test_scenes GTest::gtest_main rotordem_warnings)
+gtest_discover_tests(rub_gravity_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS validation)

@@ -160,11 +160,33 @@ IntegratorChoice choose_integrator(const Model& m, const RunConfig& cfg, double 
     return out;
   }
   switch (out.regime) {
-    case SceneRegime::rub:
+    case SceneRegime::rub: {
+      // Without tangential springs there is no contact history for BDF to freeze over a step
+      // (implicit.h): its sections are step ends and every contact onset and separation is
+      // located by root finding with a restart, so a periodic rubbing orbit gives a periodic
+      // map. dopri5's step sequence differs from revolution to revolution and scatters the
+      // points of a stable rubbing orbit (1e-4 delta on the rub Jeffcott with gravity at
+      // 1.20 omega_n), which the period test reads as quasi-periodic
+      // (tests/stiff/rub_gravity_test.cc).
+      bool history = false;
+      for (const ContactPair& c : m.contacts) {
+        if (!unreachable(m, c) && !unreachable_through_links(m, c, omega) && c.tangential_spring) {
+          history = true;
+        }
+      }
+      if (!history && stiff_solver_factory() != nullptr) {
+        out.kind = IntegratorKind::bdf;
+        out.reason = std::string("rub without tangential springs: implicit BDF (") +
+                     stiff_solver_name() +
+                     "), sections at step ends and every contact onset and separation located "
+                     "by root finding, so a periodic rubbing orbit has a periodic Poincare map";
+        break;
+      }
       out.kind = IntegratorKind::dopri5;
       out.reason = "rub: dopri5 locates each contact onset and spends its steps in the impacts "
                    "(4x fewer evaluations than leapfrog at equal Poincare error, intermittent rub)";
       break;
+    }
     case SceneRegime::oil_film:
     case SceneRegime::multi_span:
     case SceneRegime::structural: {

@@ -1,0 +1,92 @@
+// The rub-impact Jeffcott rotor with gravity of issue 14 (Chu & Zhang's nondimensional form:
+// xi = 0.05, k_r/k = 20, friction f = 0.1, e/delta = 0.4, G = g/(omega_n^2 delta) = 0.5,
+// linear contact law without contact damping): at every probe speed Omega/omega_n = 0.70 ...
+// 1.30 where RK4 at 800 and at 1600 steps per period agree on the regime, the default
+// integrator (automatic) must find the same regime. (dopri5, automatic's rub choice before
+// this test, called the period-3 orbit at 0.85, the period-1 at 1.20 and the period-2 orbits at
+// 1.25 and 1.30 quasi-periodic; automatic now picks bdf for rub without tangential springs.)
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/run/integrators/implicit.h"
+
+#include "core/run/integrators/integrator.h"
+#include "core/study/sweep.h"
+#include "stiff/cvode_solver.h"
+#include "test_scenes.h"
+
+namespace rotordem::core {
+namespace {
+
+using testing::compile_or_throw;
+using testing::jeffcott;
+using testing::rad_s_to_rpm;
+using testing::ring;
+
+constexpr double kM = 1.0, kK = 1.0e6, kOmegaN = 1000.0, kDelta = 1.0e-4;
+constexpr double kXi = 0.05, kBeta = 20.0, kF = 0.1, kRho = 0.4, kG = 0.5;
+
+Scene rub_gravity_scene() {
+  Scene s = jeffcott(kM, kK, 2.0 * kXi * kM * kOmegaN, kRho * kDelta * kM);
+  s.name = "rub_jeffcott_gravity";
+  s.elements.push_back(ring("case", 0.05 + kDelta));
+  ContactDesc c{"rotor", "case", {}};
+  c.law.law = NormalLaw::linear;
+  c.law.linear_stiffness = kBeta * kK;
+  c.law.restitution = 1.0;  // the classic model has no contact damping
+  c.law.friction = kF;
+  c.law.tangential_spring = false;  // F_T = f F_N
+  s.contacts.push_back(c);
+  s.gravity = {0.0, -kG * kOmegaN * kOmegaN * kDelta};
+  return s;
+}
+
+std::vector<SpeedResult> sweep_with(const std::shared_ptr<const Model>& model,
+                                    IntegratorKind kind, int steps_per_rev,
+                                    const std::vector<double>& speeds_rpm) {
+  JobDesc job;
+  job.name = "rub_gravity";
+  job.sweep.speeds_rpm = speeds_rpm;
+  job.run.revolutions = 128;
+  job.run.discard_revolutions = 300;
+  job.run.max_transient_revolutions = 1500;
+  job.numerics.integrator = kind;
+  job.numerics.steps_per_revolution = steps_per_rev;
+  job.analysis.element = "rotor";
+  return run_sweep(job, model, 2).speeds;
+}
+
+TEST(RubJeffcottGravity, AutomaticGetsTheRegimeRk4AgreesOn) {
+  const auto model = compile_or_throw(rub_gravity_scene());
+  std::vector<double> ratios, speeds;
+  for (int i = 0; i <= 12; ++i) {
+    ratios.push_back(0.70 + 0.05 * i);
+    speeds.push_back(rad_s_to_rpm(ratios.back() * kOmegaN));
+  }
+  const auto fine = sweep_with(model, IntegratorKind::rk4, 1600, speeds);
+  const auto coarse = sweep_with(model, IntegratorKind::rk4, 800, speeds);
+  stiff::register_cvode();  // as the CLI and the server do
+  const auto automatic = sweep_with(model, IntegratorKind::automatic, 0, speeds);
+  core::set_stiff_solver_factory(nullptr, nullptr);
+  int agreed = 0;
+  for (std::size_t i = 0; i < speeds.size(); ++i) {
+    const std::string& a = fine[i].classification.regime;
+    const std::string& b = coarse[i].classification.regime;
+    const std::string& c = automatic[i].classification.regime;
+    std::printf("Omega/omega_n %.2f: rk4 1600 %-15s rk4 800 %-15s automatic (%s) %-15s impacts %ld\n",
+                ratios[i], a.c_str(), b.c_str(),
+                integrator_name(automatic[i].run.integrator), c.c_str(),
+                automatic[i].run.rub.empty() ? 0L : static_cast<long>(automatic[i].run.rub[0].impacts));
+    if (a.empty() || a != b) continue;
+    ++agreed;
+    EXPECT_EQ(c, a) << "at Omega/omega_n = " << ratios[i] << ": "
+                    << automatic[i].classification.reason;
+  }
+  EXPECT_GE(agreed, 10);  // RK4's two step sizes agree almost everywhere
+}
+
+}  // namespace
+}  // namespace rotordem::core
