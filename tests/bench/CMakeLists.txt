@@ -7,7 +7,7 @@ add_executable(work_precision EXCLUDE_FROM_ALL
 )
 target_include_directories(work_precision PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(work_precision PRIVATE ROTORDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(work_precision PRIVATE rotordem_api rotordem_core rotordem_warnings)
+target_link_libraries(work_precision PRIVATE rotordem_stiff rotordem_api rotordem_core rotordem_warnings)
 
 # Cost per step against the number of elements (tests/bench/SCALE.md):
 #   cmake --build BUILD --target scale_bench && BUILD/tests/bench/scale_bench

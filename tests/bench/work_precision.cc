@@ -4,6 +4,9 @@
 //   work_precision flip [--out DIR]       period-doubling speed per method vs 3825.88 rpm
 //   work_precision cost [--out DIR]       cost per step vs one force evaluation; skips
 //   work_precision sweep [--out DIR]      the bundled Adiletta sweep: targets and skips
+//   work_precision stiff [--repeats N] [--tols LIST] [--out DIR]
+//                                         multi_span (turbine_generator.json): today's automatic
+//                                         (the leapfrog it picks) against bdf, interleaved
 //
 // Every run starts from the scene's initial state, discards the same transient and records
 // the same revolutions; errors are against a very tight reference (dopri5, tolerance 1e-11)
@@ -36,6 +39,7 @@
 #include "core/run/stability.h"
 #include "core/study/sweep.h"
 #include "core/model/workspace.h"
+#include "stiff/cvode_solver.h"
 #include "tests/bench/bench_scenes.h"
 
 namespace rotordem::bench {
@@ -62,7 +66,8 @@ struct Setting {
   double tol = 0.0;   // dopri5 tolerance
   std::string label() const {
     std::ostringstream os;
-    if (kind == IntegratorKind::dopri5 || kind == IntegratorKind::automatic) {
+    if (kind == IntegratorKind::dopri5 || kind == IntegratorKind::automatic ||
+        kind == IntegratorKind::bdf) {
       os << "tol=" << tol;
     } else if (spr > 0) {
       os << "spr=" << spr;
@@ -149,6 +154,20 @@ struct Row {
   std::string status, note;
 };
 
+std::string status_name(core::RunStatus s) {
+  switch (s) {
+    case core::RunStatus::completed:
+      return "completed";
+    case core::RunStatus::diverged:
+      return "diverged";
+    case core::RunStatus::step_limit:
+      return "step_limit";
+    case core::RunStatus::cancelled:
+      return "cancelled";
+  }
+  return "unknown";
+}
+
 void write_csv(const std::string& path, const std::vector<Row>& rows) {
   std::ofstream f(path);
   f << "scene,method,setting,steps_per_rev,evals_per_rev,wall_s,err_poincare,err_amplitude,"
@@ -183,6 +202,9 @@ std::vector<Setting> ladder(const BenchScene& b) {
   }
   for (double tol : {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9}) {
     out.push_back({IntegratorKind::dopri5, 0, tol});
+  }
+  for (double tol : {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8}) {
+    out.push_back({IntegratorKind::bdf, 0, tol});
   }
   out.push_back({IntegratorKind::automatic, 0, 1e-6});
   return out;
@@ -235,7 +257,11 @@ void bench_scene(const BenchScene& b, int repeats, const std::string& method_fil
               << floor.err_peak << " impulse " << floor.err_impulse << " " << floor.note << "\n";
   }
   for (const Setting& s : ladder(b)) {
-    if (!method_filter.empty() && method_filter != core::integrator_name(s.kind)) continue;
+    if (!method_filter.empty() &&
+        ("," + method_filter + ",").find("," + std::string(core::integrator_name(s.kind)) + ",") ==
+            std::string::npos) {
+      continue;
+    }
     std::vector<double> walls;
     core::RunResult r;
     for (int i = 0; i < repeats; ++i) {
@@ -250,9 +276,7 @@ void bench_scene(const BenchScene& b, int repeats, const std::string& method_fil
     row.steps_per_rev = static_cast<double>(r.steps) / (b.discard + keep);
     row.evals_per_rev = static_cast<double>(r.force_evaluations) / (b.discard + keep);
     row.wall_s = median(walls);
-    row.status = r.status == core::RunStatus::completed ? "completed"
-                 : r.status == core::RunStatus::diverged ? "diverged"
-                                                         : "cancelled";
+    row.status = status_name(r.status);
     if (r.status == core::RunStatus::completed) errors(r, row);
     for (const std::string& w : r.warnings) {
       if (w.rfind("under-resolved", 0) == 0 || w.rfind("the fixed step", 0) == 0) {
@@ -710,21 +734,88 @@ int cmd_sweep(int argc, char** argv) {
   return 0;
 }
 
+// multi_span side by side: the reference (dopri5 1e-11) once, then per repeat, interleaved,
+// today's automatic (the leapfrog at its automatic step, which automatic picks there), the
+// automatic of this build and bdf at each tolerance. Medians, errors and the ratio of wall
+// times to today's automatic.
+int cmd_stiff(int argc, char** argv) {
+  const int repeats = std::stoi(arg(argc, argv, "repeats", "3"));
+  const std::string out = arg(argc, argv, "out", ".");
+  std::vector<double> tols;
+  {
+    std::stringstream list(arg(argc, argv, "tols", "1e-3,1e-4,1e-5,1e-6"));
+    for (std::string item; std::getline(list, item, ',');) tols.push_back(std::stod(item));
+  }
+  for (const BenchScene& b : all_scenes()) {
+    if (b.name != "multi_span") continue;
+    std::cerr << "== " << b.name << ": " << b.description << "\n";
+    const core::Model& m = *b.model;
+    const auto t_ref = Clock::now();
+    const core::RunResult ref = core::simulate(m, run_config(b, {IntegratorKind::dopri5, 0, 1e-11}, b.keep));
+    const Eigen::MatrixXd p_ref = points(ref, b);
+    std::fprintf(stderr, "  reference dopri5 1e-11: %s, %.1f s\n", status_name(ref.status).c_str(),
+                 seconds_since(t_ref));
+    std::vector<Setting> settings = {{IntegratorKind::leapfrog, 0, 0.0},
+                                     {IntegratorKind::automatic, 0, 1e-6}};
+    for (double tol : tols) settings.push_back({IntegratorKind::bdf, 0, tol});
+    std::vector<std::vector<double>> walls(settings.size());
+    std::vector<core::RunResult> last(settings.size());
+    for (int rep = 0; rep < repeats; ++rep) {
+      for (std::size_t i = 0; i < settings.size(); ++i) {
+        const auto t0 = Clock::now();
+        last[i] = core::simulate(m, run_config(b, settings[i], b.keep));
+        walls[i].push_back(seconds_since(t0));
+        std::fprintf(stderr, "  rep %d %-10s %-10s %8.2f s\n", rep, core::integrator_name(settings[i].kind),
+                     settings[i].label().c_str(), walls[i].back());
+      }
+    }
+    std::vector<Row> rows;
+    const double base = median(walls[0]);
+    for (std::size_t i = 0; i < settings.size(); ++i) {
+      const core::RunResult& r = last[i];
+      Row row;
+      row.scene = b.name;
+      row.method = std::string(integrator_name(r.integrator)) +
+                   (settings[i].kind == IntegratorKind::automatic ? "(auto)" : "");
+      row.setting = settings[i].label();
+      row.steps_per_rev = static_cast<double>(r.steps) / (b.discard + b.keep);
+      row.evals_per_rev = static_cast<double>(r.force_evaluations) / (b.discard + b.keep);
+      row.wall_s = median(walls[i]);
+      row.status = status_name(r.status);
+      if (r.status == core::RunStatus::completed) {
+        row.err_points = point_error(points(r, b), p_ref, b.compare, b.period);
+      }
+      std::ostringstream note;
+      note << "wall ratio today's automatic / this = " << base / row.wall_s << "; repeats "
+           << repeats;
+      row.note = note.str();
+      rows.push_back(row);
+      std::fprintf(stderr, "  %-14s %-10s spr %8.1f ev/rev %8.1f wall %8.2f s  P %9.3g  x%.2f\n",
+                   row.method.c_str(), row.setting.c_str(), row.steps_per_rev, row.evals_per_rev,
+                   row.wall_s, row.err_points, base / row.wall_s);
+    }
+    write_csv(out + "/wp_multi_span_stiff.csv", rows);
+  }
+  return 0;
+}
+
 }  // namespace
 }  // namespace rotordem::bench
 
 int main(int argc, char** argv) {
   using namespace rotordem::bench;
+  rotordem::stiff::register_cvode();
   const std::string cmd = argc > 1 ? argv[1] : "";
   try {
     if (cmd == "scenes") return cmd_scenes(argc, argv);
     if (cmd == "flip") return cmd_flip(argc, argv);
     if (cmd == "cost") return cmd_cost(argc, argv);
     if (cmd == "sweep") return cmd_sweep(argc, argv);
+    if (cmd == "stiff") return cmd_stiff(argc, argv);
   } catch (const std::exception& e) {
     std::cerr << "work_precision: " << e.what() << "\n";
     return 1;
   }
-  std::cerr << "usage: work_precision scenes|flip|cost|sweep [--out DIR] [--repeats N] [--only SCENE]\n";
+  std::cerr << "usage: work_precision scenes|flip|cost|sweep|stiff [--out DIR] [--repeats N] [--only SCENE]\n";
   return 2;
 }
