@@ -23,7 +23,11 @@ constexpr double kStiffSteps = 1000.0;
 // the dense LU is counted as n^3/3 flops against kFlopsPerEvaluationPerDof flops per evaluation
 // and DOF. BDF is chosen when the explicit method's stability-bound cost is kBdfAdvantage times
 // this estimate (the margin covers the model's uncertainty: BDF's Poincare map is not exactly
-// periodic either, so it is taken only where it clearly wins).
+// periodic either, so it is taken only where it clearly wins). Since the Schur-complement solve
+// and the constant linear Jacobian (stiff/second_order_solver.h, implicit.h) the linear algebra
+// and the Jacobian cost less than counted here; the model is kept: its weak part is the step
+// count, 2500-9800 steps/rev on turbine_generator.json (impact-excited shaft modes), where bdf
+// measured 3.6-5.8x slower than the leapfrog this model keeps there (tests/bench/README.md).
 constexpr double kBdfStepsPerRevolution = 400.0;
 constexpr double kBdfEvaluationsPerStep = 1.5;
 constexpr double kBdfStepsPerJacobian = 20.0;
