@@ -23,7 +23,11 @@ constexpr double kStiffSteps = 1000.0;
 // the dense LU is counted as n^3/3 flops against kFlopsPerEvaluationPerDof flops per evaluation
 // and DOF. BDF is chosen when the explicit method's stability-bound cost is kBdfAdvantage times
 // this estimate (the margin covers the model's uncertainty: BDF's Poincare map is not exactly
-// periodic either, so it is taken only where it clearly wins).
+// periodic either, so it is taken only where it clearly wins). Since the Schur-complement solve
+// and the constant linear Jacobian (stiff/second_order_solver.h, implicit.h) the linear algebra
+// and the Jacobian cost less than counted here; the model is kept: its weak part is the step
+// count, 2500-9800 steps/rev on turbine_generator.json (impact-excited shaft modes), where bdf
+// measured 3.6-5.8x slower than the leapfrog this model keeps there (tests/bench/README.md).
 constexpr double kBdfStepsPerRevolution = 400.0;
 constexpr double kBdfEvaluationsPerStep = 1.5;
 constexpr double kBdfStepsPerJacobian = 20.0;
@@ -160,11 +164,33 @@ IntegratorChoice choose_integrator(const Model& m, const RunConfig& cfg, double 
     return out;
   }
   switch (out.regime) {
-    case SceneRegime::rub:
+    case SceneRegime::rub: {
+      // Without tangential springs there is no contact history for BDF to freeze over a step
+      // (implicit.h): its sections are step ends and every contact onset and separation is
+      // located by root finding with a restart, so a periodic rubbing orbit gives a periodic
+      // map. dopri5's step sequence differs from revolution to revolution and scatters the
+      // points of a stable rubbing orbit (1e-4 delta on the rub Jeffcott with gravity at
+      // 1.20 omega_n), which the period test reads as quasi-periodic
+      // (tests/stiff/rub_gravity_test.cc).
+      bool history = false;
+      for (const ContactPair& c : m.contacts) {
+        if (!unreachable(m, c) && !unreachable_through_links(m, c, omega) && c.tangential_spring) {
+          history = true;
+        }
+      }
+      if (!history && stiff_solver_factory() != nullptr) {
+        out.kind = IntegratorKind::bdf;
+        out.reason = std::string("rub without tangential springs: implicit BDF (") +
+                     stiff_solver_name() +
+                     "), sections at step ends and every contact onset and separation located "
+                     "by root finding, so a periodic rubbing orbit has a periodic Poincare map";
+        break;
+      }
       out.kind = IntegratorKind::dopri5;
       out.reason = "rub: dopri5 locates each contact onset and spends its steps in the impacts "
                    "(4x fewer evaluations than leapfrog at equal Poincare error, intermittent rub)";
       break;
+    }
     case SceneRegime::oil_film:
     case SceneRegime::multi_span:
     case SceneRegime::structural: {
