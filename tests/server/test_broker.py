@@ -196,7 +196,7 @@ class BrokerTest(ServerTest):
 
     def test_kill_9_mid_shard(self):
         api = self.cluster(workers=3, shard_speeds=2)
-        job = slow_job(speeds=12, revolutions=2000)
+        job = slow_job(speeds=12, revolutions=1000)
         job_id = self.submit(api, job)
         # Kill the first worker that starts a shard, while it runs it.
         victim = None
@@ -220,7 +220,7 @@ class BrokerTest(ServerTest):
 
     def test_redis_restart_loses_nothing(self):
         api = self.cluster(workers=3, shard_speeds=2)
-        job = slow_job(speeds=12, revolutions=2000)
+        job = slow_job(speeds=12, revolutions=1000)
         job_id = self.submit(api, job)
         bh.wait_until(lambda: sum(self.shard_starts(w) for w in self.workers) >= 2, 60,
                       "shards started")
