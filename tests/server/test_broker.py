@@ -222,6 +222,10 @@ class BrokerTest(ServerTest):
         api = self.cluster(workers=3, shard_speeds=2)
         job = slow_job(speeds=12, revolutions=1000)
         job_id = self.submit(api, job)
+        # Killed only after the first publication is complete (logged once every XADD is in),
+        # so that a second one can only be the republication of what Redis lost.
+        bh.wait_until(lambda: "job %s: published" % job_id in api.log_text(), 60,
+                      "the first publication")
         bh.wait_until(lambda: sum(self.shard_starts(w) for w in self.workers) >= 2, 60,
                       "shards started")
         port = self.redis.port
