@@ -71,6 +71,9 @@ struct FieldsOf<ContinuationDesc> {
              .unit = "rev", .min = 0.0, .max = 100000.0});
     v.field("max_points", c.max_points,
             {.description = "Most branch points", .unit = "-", .min = 2.0, .max = 20000.0});
+    v.field("switch_at_period_doubling", c.switch_at_period_doubling,
+            {.description = "At each period doubling, trace the period-2N branch born there "
+                            "as well (switched_branches of the result)"});
   }
 };
 
@@ -374,6 +377,11 @@ StudyCost estimate_study_cost(const StudyJob& job, const core::Model& m) {
   return c;
 }
 
+namespace {
+json branch_json(const core::Model& model, const core::DemSpeedMap& dem, const core::Branch& branch,
+                 int period, const core::FloquetOptions& fo);
+}  // namespace
+
 json continuation_json(const core::Model& model, const ContinuationDesc& d,
                        const std::atomic<bool>* cancel, bool& found_start,
                        std::string& start_failure) {
@@ -429,14 +437,66 @@ json continuation_json(const core::Model& model, const ContinuationDesc& d,
   co.locate_tolerance = d.tolerance_rpm;
   co.max_points = d.max_points;
   const core::Branch branch = core::continue_branch(dem.map, dem.pack(start), d.from_rpm, co);
+  json out = branch_json(model, dem, branch, d.period, fo);
+  json switched = json::array();
+  if (d.switch_at_period_doubling) {
+    core::DemSpeedMap dem2 = core::dem_speed_map(model, 2 * d.period, d.from_rpm, fo);
+    if (cancel) {
+      auto inner = dem2.map.apply;
+      dem2.map.apply = [inner, cancel](const Eigen::VectorXd& z, double p, Eigen::VectorXd& image,
+                                       std::string& reason) {
+        if (cancel->load()) {
+          reason = "cancelled";
+          return false;
+        }
+        return inner(z, p, image, reason);
+      };
+    }
+    for (std::size_t i = 0; i < branch.bifurcations.size(); ++i) {
+      const core::BifurcationPoint& b = branch.bifurcations[i];
+      if (b.kind != core::BifurcationKind::period_doubling || !b.located) continue;
+      const core::Branch b2 = core::switch_at_period_doubling(dem.map, dem2.map, b, co);
+      json j = branch_json(model, dem2, b2, 2 * d.period, fo);
+      j["from_bifurcation"] = i;
+      j["from_speed_rpm"] = b.p;
+      j["period_revolutions"] = 2 * d.period;
+      switched.push_back(std::move(j));
+    }
+  }
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  json bearings = json::array();
+  for (const core::Bearing& b : model.bearings) bearings.push_back(b.name);
+  return {{"period_revolutions", d.period},
+          {"method",
+           {{"map", "N-revolution map at constant speed, RK4, fixed steps"},
+            {"steps_per_revolution", fo.steps_per_revolution},
+            {"jacobian", "forward differences (one map evaluation per state component)"},
+            {"continuation", "pseudo-arclength in (state / clearance, speed / 1000 rpm)"},
+            {"locate_tolerance_rpm", co.locate_tolerance}}},
+          {"bearings", bearings},
+          {"from_rpm", d.from_rpm},
+          {"to_rpm", d.to_rpm},
+          {"branch", out["branch"]},
+          {"bifurcations", out["bifurcations"]},
+          {"stop_reason", out["stop_reason"]},
+          {"reached_end", out["reached_end"]},
+          {"map_evaluations", out["map_evaluations"]},
+          {"switched_branches", switched},
+          {"elapsed_s", elapsed}};
+}
 
+namespace {
+
+json branch_json(const core::Model& model, const core::DemSpeedMap& dem, const core::Branch& branch,
+                 int period, const core::FloquetOptions& fo) {
   json points = json::array();
   for (const core::BranchPoint& p : branch.points) {
     const double max_mod = p.multipliers.empty() ? 0.0 : std::abs(p.multipliers.front());
     const std::vector<double> ecc =
-        core::dem_orbit_peak_eccentricity(model, dem.unpack(p.z), p.p, d.period, fo);
+        core::dem_orbit_peak_eccentricity(model, dem.unpack(p.z), p.p, period, fo);
     points.push_back({{"speed_rpm", p.p},
-                      {"period_s", d.period * kTwoPi / core::rpm_to_rad_s(p.p)},
+                      {"period_s", period * kTwoPi / core::rpm_to_rad_s(p.p)},
                       {"stable", p.stable},
                       {"num_unstable_multipliers", p.num_unstable},
                       {"max_modulus", max_mod},
@@ -456,27 +516,14 @@ json continuation_json(const core::Model& model, const ContinuationDesc& d,
     if (!b.note.empty()) j["note"] = b.note;
     bifurcations.push_back(j);
   }
-  json bearings = json::array();
-  for (const core::Bearing& b : model.bearings) bearings.push_back(b.name);
-  const double elapsed =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return {{"period_revolutions", d.period},
-          {"method",
-           {{"map", "N-revolution map at constant speed, RK4, fixed steps"},
-            {"steps_per_revolution", fo.steps_per_revolution},
-            {"jacobian", "forward differences (one map evaluation per state component)"},
-            {"continuation", "pseudo-arclength in (state / clearance, speed / 1000 rpm)"},
-            {"locate_tolerance_rpm", co.locate_tolerance}}},
-          {"bearings", bearings},
-          {"from_rpm", d.from_rpm},
-          {"to_rpm", d.to_rpm},
-          {"branch", points},
+  return {{"branch", points},
           {"bifurcations", bifurcations},
           {"stop_reason", branch.stop_reason},
           {"reached_end", branch.reached_end},
-          {"map_evaluations", branch.map_evaluations},
-          {"elapsed_s", elapsed}};
+          {"map_evaluations", branch.map_evaluations}};
 }
+
+}  // namespace
 
 json campbell_json(const core::CampbellOptions& o, const core::CampbellResult& r) {
   json speeds = json::array();
@@ -636,8 +683,20 @@ std::vector<double> numbers(const json& array, const char* key) {
   return out;
 }
 
+void write_branch(H5::Group& g, const json& r, const json& bearing_names);
+
 void write_continuation(H5::Group& root, const json& r) {
   H5::Group g = root.createGroup("continuation");
+  write_branch(g, r, r.at("bearings"));
+  const json& switched = r.at("switched_branches");
+  for (std::size_t i = 0; i < switched.size(); ++i) {
+    H5::Group s = g.createGroup("switched_" + std::to_string(i));
+    write_branch(s, switched[i], r.at("bearings"));
+    detail::set_attribute(s, "from_speed_rpm", switched[i].at("from_speed_rpm").get<double>());
+  }
+}
+
+void write_branch(H5::Group& g, const json& r, const json& bearing_names) {
   detail::set_attribute(g, "period_revolutions", r.at("period_revolutions").get<int>());
   detail::set_attribute(g, "stop_reason", r.at("stop_reason").get<std::string>());
   detail::set_attribute(g, "reached_end", static_cast<int>(r.at("reached_end").get<bool>()));
@@ -645,7 +704,7 @@ void write_continuation(H5::Group& root, const json& r) {
   array(g, "speed_rpm", numbers(pts, "speed_rpm"), "rpm", "speed of the branch point");
   array(g, "period_s", numbers(pts, "period_s"), "s", "period of the orbit");
   std::vector<int> stable, unstable;
-  std::size_t num_mu = 0, num_b = r.at("bearings").size();
+  std::size_t num_mu = 0, num_b = bearing_names.size();
   for (const json& p : pts) {
     stable.push_back(p.at("stable").get<bool>() ? 1 : 0);
     unstable.push_back(p.at("num_unstable_multipliers").get<int>());
@@ -669,7 +728,7 @@ void write_continuation(H5::Group& root, const json& r) {
   matrix(g, "peak_eccentricity_ratio", ecc, {pts.size(), num_b}, "1",
          "largest eccentricity ratio of each bearing over the orbit (point, bearing)");
   std::vector<std::string> bearings;
-  for (const json& b : r.at("bearings")) bearings.push_back(b.get<std::string>());
+  for (const json& b : bearing_names) bearings.push_back(b.get<std::string>());
   strings(g, "bearings", bearings, "bearing names (the columns of peak_eccentricity_ratio)");
   H5::Group bif = g.createGroup("bifurcations");
   const json& bs = r.at("bifurcations");

@@ -41,6 +41,9 @@ struct ContinuationDesc {
   int steps_per_revolution = 400;   // RK4 steps of the shooting map
   int warmup_revolutions = 400;
   int max_points = 2000;
+  // At each period doubling of the branch, switch onto the period-2N branch born there and
+  // trace it too (core::switch_at_period_doubling): `switched_branches` in the result.
+  bool switch_at_period_doubling = false;
 };
 
 struct StudyJob {

@@ -38,6 +38,8 @@ const std::vector<OptionSpec>& continue_options() {
       {"warmup", "N", "revolutions simulated from the scene's initial state before the first "
                       "Newton (default 400)"},
       {"max-points", "N", "most branch points (default 2000)"},
+      {"switch", "", "at each period doubling, switch onto the period-2N branch born there and "
+                     "trace it too (switched_branches in the JSON)"},
       {"out", "FILE", "write the JSON there instead of stdout"},
       {"compact", "", "one-line JSON instead of indented"},
   };
@@ -110,6 +112,7 @@ int continue_main(int argc, char** argv) {
   d.steps_per_revolution = steps.value_or(d.steps_per_revolution);
   d.warmup_revolutions = warmup.value_or(d.warmup_revolutions);
   d.max_points = max_points.value_or(d.max_points);
+  d.switch_at_period_doubling = args.has("switch");
   bool found_start = false;
   std::string failure;
   // The same branch and JSON as the server's `continuation` job kind (api/study_job.h).

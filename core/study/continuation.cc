@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <utility>
@@ -248,6 +249,52 @@ class Tracer {
     return false;
   }
 
+  // The first point of the branch that leaves a pitchfork of this map at (z0, u0) along v
+  // (unit, in z): Newton on P(z) = z with v . (z - z0) = h, the speed free, the Jacobian
+  // evaluated afresh at every iterate (at the pitchfork itself it is singular). `out` gets the
+  // tangent oriented away from the pitchfork (positive along v).
+  bool switch_step(const VectorXd& z0, double u0, const VectorXd& v, double h, Solved& out) {
+    const int n = map_.dimension;
+    VectorXd t = VectorXd::Zero(n + 1);
+    t.head(n) = v;
+    VectorXd y(n + 1);
+    y.head(n) = z0 + h * v;
+    y[n] = u0;
+    const VectorXd y_pred = y;
+    VectorXd pz(n), pu;
+    MatrixXd pzz;
+    for (int it = 0; it <= 2 * o_.max_corrector_iterations; ++it) {
+      const VectorXd z = y.head(n);
+      if (!eval_.apply(z, y[n], pz)) return false;
+      if (!eval_.jacobian(z, y[n], pz, pzz, pu)) return false;
+      const double residual = (pz - z).cwiseAbs().maxCoeff();
+      if (residual < o_.corrector_tolerance) {
+        out.z = z;
+        out.u = y[n];
+        out.pzz = pzz;
+        out.pu = pu;
+        out.point.corrector_iterations = it;
+        out.point.residual = residual;
+        out.tangent = tangent_of(pzz, pu, t);
+        finish(out);
+        return true;
+      }
+      MatrixXd a(n + 1, n + 1);
+      a.topLeftCorner(n, n) = pzz - MatrixXd::Identity(n, n);
+      a.topRightCorner(n, 1) = pu;
+      a.bottomRows(1) = t.transpose();
+      VectorXd rhs(n + 1);
+      rhs.head(n) = -(pz - z);
+      rhs[n] = -t.dot(y - y_pred);
+      y += a.fullPivLu().solve(rhs);
+      if (!y.allFinite()) return false;
+    }
+    return false;
+  }
+
+  // A converged point from outside (a bifurcation point of another map) with its Jacobian.
+  void adopt(Solved& s) const { finish(s); }
+
   // Refines the bracket (left, right) of test function `kind` to the tolerance.
   BifurcationPoint locate(BifurcationKind kind, const Solved& left, const Solved& right, double h) {
     BifurcationPoint bp;
@@ -317,6 +364,11 @@ FixedPointResult correct_at_parameter(const PeriodicMap& map, const Eigen::Vecto
   return out;
 }
 
+namespace {
+void trace(Tracer& tracer, Solved cur, const ContinuationOptions& o, Branch& branch,
+           const std::function<bool(const Solved&, std::string&)>& stop = {});
+}  // namespace
+
 Branch continue_branch(const PeriodicMap& map, const Eigen::VectorXd& z0, double p0,
                        const ContinuationOptions& o) {
   Branch branch;
@@ -334,6 +386,16 @@ Branch continue_branch(const PeriodicMap& map, const Eigen::VectorXd& z0, double
   }
   tracer.initial_tangent(cur);
   branch.points.push_back(cur.point);
+  trace(tracer, std::move(cur), o, branch);
+  return branch;
+}
+
+namespace {
+
+// Continues `branch` (its last point is `cur`, with its tangent) until the parameter leaves the
+// range, the corrector fails or max_points is reached; locates the bifurcations on the way.
+void trace(Tracer& tracer, Solved cur, const ContinuationOptions& o, Branch& branch,
+           const std::function<bool(const Solved&, std::string&)>& stop) {
   double h = o.initial_step;
   while (static_cast<int>(branch.points.size()) < o.max_points) {
     Solved next;
@@ -384,11 +446,101 @@ Branch continue_branch(const PeriodicMap& map, const Eigen::VectorXd& z0, double
       branch.stop_reason = "the parameter left the range";
       break;
     }
+    if (stop && stop(cur, branch.stop_reason)) break;
     if (cur.point.corrector_iterations <= 2) h = std::min(o.max_step, 1.5 * h);
     if (cur.point.corrector_iterations >= 5) h = std::max(o.min_step, 0.5 * h);
   }
   if (branch.stop_reason.empty()) branch.stop_reason = "the maximum number of points was reached";
   branch.map_evaluations = tracer.evaluations();
+}
+
+}  // namespace
+
+Branch switch_at_period_doubling(const PeriodicMap& map_n, const PeriodicMap& map_2n,
+                                 const BifurcationPoint& pd, const ContinuationOptions& o) {
+  Branch branch;
+  if (pd.kind != BifurcationKind::period_doubling || map_n.dimension <= 0 ||
+      map_2n.dimension != map_n.dimension ||
+      static_cast<int>(pd.point.z.size()) != map_n.dimension) {
+    branch.stop_reason = "not a period doubling of a branch of this map";
+    return branch;
+  }
+  const int n = map_n.dimension;
+  // The critical direction: the real eigenvector of P_z at the flip (multiplier -1).
+  Tracer tracer_n(map_n, o);
+  Solved at;
+  std::string reason;
+  if (!tracer_n.fix_parameter(pd.point.z, pd.p / o.parameter_scale, at, reason)) {
+    branch.stop_reason = "the period-doubling point could not be corrected: " + reason;
+    branch.map_evaluations = tracer_n.evaluations();
+    return branch;
+  }
+  Eigen::EigenSolver<MatrixXd> eig(at.pzz, true);
+  Eigen::Index k_best = -1;
+  double best = std::numeric_limits<double>::infinity();
+  for (Eigen::Index k = 0; k < eig.eigenvalues().size(); ++k) {
+    const std::complex<double> mu = eig.eigenvalues()[k];
+    if (!is_real(mu)) continue;
+    if (std::abs(mu + 1.0) < best) {
+      best = std::abs(mu + 1.0);
+      k_best = k;
+    }
+  }
+  if (k_best < 0) {
+    branch.stop_reason = "no real multiplier near -1 at the period-doubling point";
+    branch.map_evaluations = tracer_n.evaluations();
+    return branch;
+  }
+  VectorXd v = eig.eigenvectors().col(k_best).real();
+  v.normalize();
+  // On the 2N map the flip is a pitchfork: the bifurcation point itself (Jacobian P_z^2 by the
+  // chain rule, P(z*) = z*) is the branch's first point; the second lies on v . (z - z*) = h.
+  Tracer tracer(map_2n, o);
+  Solved first;
+  first.z = at.z;
+  first.u = at.u;
+  first.pzz = at.pzz * at.pzz;
+  first.pu = at.pzz * at.pu + at.pu;
+  first.tangent = VectorXd::Zero(n + 1);
+  first.tangent.head(n) = v;
+  first.point.residual = at.point.residual;
+  tracer.adopt(first);
+  branch.points.push_back(first.point);
+  Solved next;
+  double h = o.initial_step;
+  while (!tracer.switch_step(at.z, at.u, v, h, next)) {
+    h *= 0.5;
+    if (h < o.min_step) {
+      branch.stop_reason = "no period-2N orbit found next to the period doubling (" +
+                           tracer.reason() + ")";
+      branch.map_evaluations = tracer.evaluations() + tracer_n.evaluations();
+      return branch;
+    }
+  }
+  branch.points.push_back(next.point);
+  // The period-2N orbit is a pair of points z, P_N(z); it merges into a period-N orbit where
+  // their split |P_N(z) - z| returns to 0 (at another period doubling of the period-N branch,
+  // or back at this one from the other side: the branch is then a closed loop). Stop there.
+  Evaluator split_eval(map_n, o);
+  VectorXd image(n);
+  const auto split = [&](const Solved& s) {
+    return split_eval.apply(s.z, s.u, image) ? (image - s.z).cwiseAbs().maxCoeff()
+                                             : std::numeric_limits<double>::quiet_NaN();
+  };
+  const double first_split = split(next);
+  double largest = first_split;
+  const auto merged = [&](const Solved& s, std::string& why) {
+    const double d = split(s);
+    largest = std::max(largest, d);
+    if (largest > 2.0 * first_split && d < 0.5 * first_split) {
+      why = "the period-2N orbit merged with a period-N orbit near p = " +
+            std::to_string(s.point.p) + " (a period doubling of the period-N branch)";
+      return true;
+    }
+    return false;
+  };
+  trace(tracer, std::move(next), o, branch, merged);
+  branch.map_evaluations += tracer_n.evaluations() + split_eval.evaluations;
   return branch;
 }
 

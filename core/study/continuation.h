@@ -112,6 +112,16 @@ FixedPointResult correct_at_parameter(const PeriodicMap& map, const Eigen::Vecto
 Branch continue_branch(const PeriodicMap& map, const Eigen::VectorXd& z0, double p0,
                        const ContinuationOptions& options);
 
+// Branch switching at a period doubling `pd` of a branch of map_n (the N-period map): the
+// period-2N branch born there, traced on map_2n (the 2N-period map, P_2N = P_N o P_N). On the
+// 2N map the flip is a pitchfork; the new branch leaves the bifurcation point z* along the
+// eigenvector v of P_z for the multiplier -1 with dp/ds = 0, so its first point solves
+// P_2N(z) = z on the hyperplane v . (z - z*) = h (h = initial_step, halved until Newton
+// converges) with the parameter free, and it is continued from there away from z* (positive
+// along v) like any branch. points[0] is the bifurcation point (multipliers of P_z^2).
+Branch switch_at_period_doubling(const PeriodicMap& map_n, const PeriodicMap& map_2n,
+                                 const BifurcationPoint& pd, const ContinuationOptions& options);
+
 // ---- the DEM client: the N-revolution map at speed p [rpm] ----
 // z is the state at the section scaled as in floquet.h: positions by L (the first bearing's
 // clearance, or options.length_scale), velocities by L omega_ref (omega_ref fixed: the scale

@@ -53,7 +53,8 @@ def runup_job(**runup):
 def continuation_job():
     return {"kind": "continuation", "name": "branch", "scene": rig_scene(),
             "continuation": {"from_rpm": 3700.0, "to_rpm": 3900.0, "step_rpm": 50.0,
-                             "max_step_rpm": 100.0, "warmup_revolutions": 200}}
+                             "max_step_rpm": 100.0, "warmup_revolutions": 200,
+                             "switch_at_period_doubling": True}}
 
 
 def campbell_job():
@@ -108,7 +109,8 @@ class StudyKindsTest(SharedServerTest):
 
         def visit(name, obj):
             if isinstance(obj, h5py.Dataset) and name.startswith(kind + "/"):
-                found[name] = obj
+                # continuation/switched_<i>/X: a switched branch, the datasets of continuation/X
+                found.setdefault(re.sub(r"^continuation/switched_\d+/", "continuation/", name), obj)
 
         f.visititems(visit)
         self.assertEqual(sorted(found), sorted(documented))
@@ -158,8 +160,16 @@ class StudyKindsTest(SharedServerTest):
         flips = [b for b in c["bifurcations"] if b["type"] == "period_doubling"]
         self.assertEqual(len(flips), 1, c["bifurcations"])
         self.assertAlmostEqual(flips[0]["speed_rpm"], 3825.88, delta=0.02)
+        # Switched onto the period-2 branch at the flip: stable above it, up to the range's end.
+        self.assertEqual(len(c["switched_branches"]), 1)
+        sw = c["switched_branches"][0]
+        self.assertEqual(sw["period_revolutions"], 2)
+        self.assertTrue(sw["reached_end"], sw["stop_reason"])
+        self.assertTrue(all(p["stable"] for p in sw["branch"][2:]))
+        self.assertGreater(sw["branch"][-1]["speed_rpm"], 3900.0)
         with self.h5(job_id) as f:
             self.check_layout(f, "continuation")
+            self.assertEqual(f["continuation/switched_0/speed_rpm"].shape, (len(sw["branch"]),))
             self.assertEqual(f["continuation/speed_rpm"].shape, (len(c["branch"]),))
             types = [t.decode() if isinstance(t, bytes) else t
                      for t in f["continuation/bifurcations/type"][:]]

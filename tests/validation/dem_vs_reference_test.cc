@@ -110,6 +110,63 @@ TEST(DemVsReference, ContinuationLocatesThePeriodDoublingOfTheReference) {
   EXPECT_EQ(br.points.back().num_unstable, 1);
 }
 
+// Branch switching at the flip: from the located period doubling of the synchronous branch onto
+// the period-2 branch born there (core::switch_at_period_doubling), with no --period 2 restart.
+// The reference (tests/validation/REFERENCE.md) has the P2 fold at 5167.95 rpm (quoted to 0.01)
+// and P1's second period doubling, where the P2 orbit merges back, at 5118.44 rpm.
+constexpr double kReferenceP2FoldRpm = 5167.95;
+constexpr double kReferenceSecondFlipRpm = 5118.44;
+constexpr double kQuotedPrecisionRpm = 0.01;  // the reference's quoted digits
+// The merge is detected at the first branch point whose two P2 points are within half of the
+// first switched point's split: a step or two past the flip (steps of a few rpm there).
+constexpr double kMergeDetectionRpm = 5.0;
+
+TEST(DemVsReference, BranchSwitchingAtTheFlipReachesTheReferencePeriodTwoFold) {
+  const auto scene = api::load_scene_text(read("api/examples/adiletta_rig.json"));
+  ASSERT_TRUE(scene.ok());
+  core::FloquetOptions opt;
+  opt.steps_per_revolution = kStepsPerRevolution;
+  const core::FloquetResult start = core::period_one_orbit(*scene.model, 3600.0, opt);
+  ASSERT_TRUE(start.converged) << start.reason;
+  const core::DemSpeedMap p1 = core::dem_speed_map(*scene.model, 1, 3600.0, opt);
+  const core::DemSpeedMap p2 = core::dem_speed_map(*scene.model, 2, 3600.0, opt);
+  core::ContinuationOptions co;
+  co.p_min = 3600.0;
+  co.p_max = 4000.0;
+  co.parameter_scale = 1000.0;
+  co.initial_step = 0.025;
+  co.max_step = 0.2;
+  co.locate_tolerance = kQuotedPrecisionRpm;
+  const core::Branch br = core::continue_branch(p1.map, p1.pack(start.orbit), 3600.0, co);
+  ASSERT_EQ(br.bifurcations.size(), 1u);
+  const core::BifurcationPoint& flip = br.bifurcations.front();
+  ASSERT_EQ(flip.kind, core::BifurcationKind::period_doubling);
+
+  co.p_max = 5400.0;
+  co.max_points = 600;
+  const core::Branch sw = core::switch_at_period_doubling(p1.map, p2.map, flip, co);
+  ASSERT_GE(sw.points.size(), 3u) << sw.stop_reason;
+  // Supercritical: the P2 orbit exists above the flip and is stable there.
+  EXPECT_GT(sw.points[1].p, flip.p);
+  EXPECT_TRUE(sw.points[2].stable);
+  const core::BifurcationPoint* fold = nullptr;
+  for (const core::BifurcationPoint& b : sw.bifurcations) {
+    if (b.kind == core::BifurcationKind::fold && std::fabs(b.p - kReferenceP2FoldRpm) < 50.0) {
+      fold = &b;
+    }
+  }
+  ASSERT_NE(fold, nullptr) << "no fold near 5168 rpm on the switched branch; " << sw.stop_reason;
+  std::cout << "switched at " << flip.p << " rpm: " << sw.points.size() << " points, P2 fold at "
+            << fold->p << " rpm (+- " << fold->p_uncertainty << "), reference "
+            << kReferenceP2FoldRpm << "; " << sw.stop_reason << " (last point "
+            << sw.points.back().p << " rpm), " << sw.map_evaluations << " map evaluations\n";
+  EXPECT_NEAR(fold->p, kReferenceP2FoldRpm, kQuotedPrecisionRpm);
+  // The unstable side of the fold runs back down to P1's second flip, where it merges.
+  EXPECT_NE(sw.stop_reason.find("merged"), std::string::npos) << sw.stop_reason;
+  EXPECT_NEAR(sw.points.back().p, kReferenceSecondFlipRpm, kMergeDetectionRpm);
+  EXPECT_FALSE(sw.points.back().stable);
+}
+
 // The Campbell diagram's stability threshold (`rotordem modes --rpm FROM:TO:STEP`: films
 // linearised at each speed's static equilibrium by central differences) against the
 // reference's balanced-rotor Hopf threshold (analytic Capone derivatives, 6936.9 rpm). The
