@@ -34,6 +34,7 @@ Commands:
   runup SCENE.json      run-up / coast-down at a constant acceleration: order tracking (Bode,
                         polar) and the waterfall of spectra against speed
   serve                 start the HTTP service (job queue, worker pool, JSON and HDF5 results)
+  worker                run the shards of `serve --broker` jobs (Redis Streams) on this machine
   healthcheck           GET /livez of a running server; exit 0 on 200 (container HEALTHCHECK)
   token-hash            the SHA-256 of an API token for serve's tokens file (--generate: a new one)
 
@@ -59,6 +60,7 @@ int main(int argc, char** argv) {
 #ifdef ROTORDEM_WITH_SERVER
   if (command == "serve") return rotordem::server::serve_main(argc, argv);
   if (command == "healthcheck") return rotordem::server::healthcheck_main(argc, argv);
+  if (command == "worker") return rotordem::server::worker_main(argc, argv);
   if (command == "token-hash") return rotordem::server::token_hash_main(argc, argv);
 #endif
   std::cerr << "rotordem: unknown command \"" << command << "\"\n\n" << kUsage;

@@ -11,6 +11,7 @@
 #include "api/study_job.h"
 #include "api/sweep_output.h"
 #include "core/study/sweep.h"
+#include "server/http/broker.h"
 #include "server/http/cpu_quota.h"
 #include "server/http/log.h"
 #include "server/http/problem.h"
@@ -129,6 +130,10 @@ void WorkerPool::run_one(const std::string& id, RunningJob& running) {
   if (!store_.mark_running(id, total)) return;
   log_line("job " + id + " running (attempt " + std::to_string(record->attempts + 1) + ", " +
            std::to_string(total) + " speeds)");
+  if (broker_ != nullptr) {
+    broker_->dispatch(id, record->document, job);
+    return;
+  }
 
   JobOutcome outcome;
   core::SweepResult result;
