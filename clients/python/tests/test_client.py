@@ -160,6 +160,28 @@ class LiveServerTest(SharedServerTest):
         with h5py.File(path, "r") as f:
             np.testing.assert_array_equal(f["runs/1/orbit/rotor/x"][()], orbit["x"])
 
+    def test_study_job_kind(self):
+        # A run-up job (the study kinds of api/study_job.h): submitted, awaited and read like a
+        # sweep, its result the StudyResult, its HDF5 file the /runup group.
+        with open(os.path.join(EXAMPLES, "adiletta_rig.json")) as f:
+            scene = json.load(f)
+        job = self.client.submit({"kind": "runup", "name": "client-runup", "scene": scene,
+                                  "runup": {"from_rpm": 3000.0, "to_rpm": 3500.0,
+                                            "rate_rpm_per_s": 2000.0, "settle_revolutions": 20}})
+        job.wait(timeout=harness.JOB_TIMEOUT)
+        result = job.result()
+        self.assertEqual(result["kind"], "runup")
+        speeds = result["runup"]["windows"]["speed_rpm"]
+        self.assertTrue(3000.0 < speeds[0] < speeds[-1] < 3500.0)
+        path = job.download(os.path.join(self.tmp, "runup.h5"))
+        with h5py.File(path, "r") as f:
+            self.assertEqual(f["runup/speed_rpm"].shape, (len(speeds),))
+        with self.assertRaises(ApiError) as e:
+            self.client.submit({"kind": "runup", "name": "bad", "scene": scene,
+                                "runup": {"from_rpm": 3000.0, "to_rpm": 3500.0,
+                                          "rate_rpm_per_s": -5.0}})
+        self.assertIn("/runup/rate_rpm_per_s", e.exception.pointers)
+
     def test_invalid_job_raises_with_pointers(self):
         with open(os.path.join(EXAMPLES, "invalid", "job_sweep_step_zero.json")) as f:
             document = json.load(f)
