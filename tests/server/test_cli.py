@@ -16,7 +16,8 @@ OPTIONS = ["listen", "data", "workers", "threads-per-job", "io-threads", "handle
            "queue-size", "max-body-bytes", "max-header-bytes", "header-timeout", "body-timeout",
            "idle-timeout", "write-timeout", "drain-grace", "retry-after", "max-points",
            "max-attempts", "max-speeds", "max-revolutions", "max-steps", "max-output-points",
-           "max-estimated-seconds", "tokens", "insecure-no-auth", "cors-origins"]
+           "max-estimated-seconds", "tokens", "insecure-no-auth", "cors-origins", "broker",
+           "shard-speeds", "max-result-bytes"]
 
 
 def serve(*args, timeout=30):
@@ -30,7 +31,7 @@ class CliTest(ServerTest):
         self.assertEqual(r.returncode, 0, r)
         text = r.stdout.decode()
         for option in OPTIONS:
-            self.assertRegex(text, r"--%s [A-Z:,.]* +\[key \"%s\", default [^\]]+\]" % (
+            self.assertRegex(text, r"--%s [A-Za-z:,./\[\]]* +\[key \"%s\", default [^\]]+\]" % (
                 re.escape(option), option.replace("-", "_")))
         self.assertIn("--config FILE", text)
         documented = set(re.findall(r"^  --([a-z-]+)", text, re.M)) - {"config", "help"}
@@ -95,8 +96,10 @@ class CliTest(ServerTest):
         path = os.path.join(harness.SOURCE_DIR, "deploy", "rotordem.json")
         with open(path) as f:
             keys = set(json.load(f))
-        # listen, data and tokens (a secret's path) are given on the compose command line.
-        self.assertEqual(keys, {o.replace("-", "_") for o in OPTIONS} - {"listen", "data", "tokens"})
+        # listen, data, tokens (a secret's path) and broker (the redis service's address) are
+        # given on the compose command line.
+        self.assertEqual(keys, {o.replace("-", "_") for o in OPTIONS} -
+                         {"listen", "data", "tokens", "broker"})
         s = self.server("--config", path)
         self.assertEqual(s.get("/readyz").status, 200)
         self.assertEqual(s.stop(), 0)
