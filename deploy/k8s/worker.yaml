@@ -39,19 +39,18 @@ spec:
             - name: ROTORDEM_WORKER_NAME   # the consumer name in the Redis group: the pod's name
               valueFrom:
                 fieldRef: {fieldPath: metadata.name}
-          # Healthy while Redis answers and this worker's own heartbeat is fresh.
+          # Healthy while Redis answers and this worker's own heartbeat is fresh (--check reads
+          # ROTORDEM_BROKER and ROTORDEM_WORKER_NAME from the container's environment).
           livenessProbe:
             exec:
-              command: ["sh", "-c",
-                        "exec /usr/local/bin/rotordem worker --check --name \"$ROTORDEM_WORKER_NAME\""]
+              command: ["/usr/local/bin/rotordem", "worker", "--check"]
             initialDelaySeconds: 10
             periodSeconds: 15
             timeoutSeconds: 5
             failureThreshold: 3
           readinessProbe:
             exec:
-              command: ["sh", "-c",
-                        "exec /usr/local/bin/rotordem worker --check --name \"$ROTORDEM_WORKER_NAME\""]
+              command: ["/usr/local/bin/rotordem", "worker", "--check"]
             periodSeconds: 15
             timeoutSeconds: 5
           resources:
