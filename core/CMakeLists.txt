@@ -16,6 +16,7 @@ add_library(rotordem_core STATIC
   forces/dynamics.cc
   forces/hertz_contact.cc
   forces/oil_film.cc
+  forces/shaft.cc
   forces/torsion.cc
   forces/unbalance.cc
   run/adaptive_step.cc
@@ -35,6 +36,9 @@ add_library(rotordem_core STATIC
   study/continuation.cc
   study/floquet.cc
   study/modes.cc
+  study/modes_assembly.cc
+  study/modes_damped.cc
+  study/modes_equilibrium.cc
   study/modes_linear.cc
   study/sweep.cc
 )

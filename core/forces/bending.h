@@ -9,6 +9,9 @@
 // law of the Jeffcott rotor m z'' + c z' + k z that the closed forms (docs/physics.md §4.1) use.
 #pragma once
 
+#include <Eigen/Core>
+
+#include "core/forces/force_frame.h"
 #include "core/model/model.h"
 
 namespace rotordem::core {
@@ -17,6 +20,18 @@ inline void bending_force(const BendingLink& l, double dx, double dy, double dvx
                           double* fx, double* fy) {
   *fx = -l.k * dx - l.c * dvx;  // on a; (dx, dy) = c_a - c_b
   *fy = -l.k * dy - l.c * dvy;
+}
+
+// The bending-link pool: equal and opposite forces on both ends of every link.
+inline void add_bending_forces(const Model& m, const ForceFrame& fr, Eigen::VectorXd& f) {
+  for (const BendingLink& l : m.bending) {
+    const Kinematics a = kinematics(m, l.a, fr.q, fr.v);
+    const Kinematics b = kinematics(m, l.b, fr.q, fr.v);
+    double fx = 0.0, fy = 0.0;
+    bending_force(l, a.x - b.x, a.y - b.y, a.vx - b.vx, a.vy - b.vy, &fx, &fy);
+    add_force(m, l.a, fx, fy, f);
+    add_force(m, l.b, -fx, -fy, f);
+  }
 }
 
 inline double bending_energy(const BendingLink& l, double dx, double dy) {

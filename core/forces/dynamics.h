@@ -1,7 +1,9 @@
 // The generalized force of a compiled model: the sum of every force law of core/forces/
 // (paper eq. 30-31), evaluated at one instant.
 //
-// Layout: f has the layout of q (see core/model/state.h). Driven spins take the drive profile from
+// Layout: f has the layout of q (see core/model/state.h). The sum is one stage per interaction
+// pool (core/forces/force_frame.h): gravity, supports, bending links, shafts, torsion links,
+// unbalances, contacts, oil films, in this order, which is the floating-point summation order. Driven spins take the drive profile from
 // the Workspace; fixed elements sit at their rest position. Only the interactions that exist
 // in the Model are visited; contact pairs whose gap is open exit before any square root.
 #pragma once

@@ -10,7 +10,8 @@
 
 namespace rotordem::core {
 
-inline void add_gravity(const Model& m, Eigen::VectorXd& f) { f += m.gravity_force; }
+// The first stage of the force sum: f = m g (precomputed per DOF).
+inline void set_gravity_force(const Model& m, Eigen::VectorXd& f) { f = m.gravity_force; }
 
 inline double gravity_energy(const Model& m, const Eigen::VectorXd& q) {
   return -m.gravity_force.dot(q);  // V = -m g . x

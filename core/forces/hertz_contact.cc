@@ -1,6 +1,9 @@
 // Rub-impact contacts (core/forces/hertz_contact.h): the compile step of a contact law and of
 // the scene's rub pairs.
+#include "core/forces/hertz_contact.h"
+
 #include "core/model/compile_context.h"
+#include "core/model/workspace.h"
 
 #include <algorithm>
 #include <cmath>
@@ -145,3 +148,37 @@ void CompileContext::compile_contacts() {
 }
 
 }  // namespace rotordem::core::detail
+
+namespace rotordem::core {
+
+void add_contact_forces(const Model& m, const ForceFrame& fr,
+                        const std::vector<ContactHistory>& committed, double slip_dt,
+                        Workspace& ws, Eigen::VectorXd& f) {
+  for (std::size_t i = 0; i < m.contacts.size(); ++i) {
+    const ContactPair& c = m.contacts[i];
+    const Kinematics in = kinematics(m, c.inner, fr.q, fr.v);
+    const Kinematics out = kinematics(m, c.outer, fr.q, fr.v);
+    ContactEval& ev = ws.contact_eval[i];
+    const double surface = fr.rate(m, c.inner) * c.r_inner - fr.rate(m, c.outer) * c.r_outer;
+    if (!evaluate_contact(c, in.x - out.x, in.y - out.y, in.vx - out.vx, in.vy - out.vy, surface,
+                          committed[i], slip_dt, &ws.trial_contacts[i], &ev)) {
+      continue;
+    }
+    add_force(m, c.inner, ev.fx, ev.fy, f);
+    add_force(m, c.outer, -ev.fx, -ev.fy, f);
+    add_torque(m, c.inner, ev.torque_inner, ws.drive_torque, f);
+    add_torque(m, c.outer, ev.torque_outer, ws.drive_torque, f);
+    if (ev.penetration > ws.penetration_bound[i] && ws.refine == RefineReason::none) {
+      ws.refine = RefineReason::penetration;
+      ws.refine_index = static_cast<int>(i);
+      ws.refine_value = ev.penetration;
+    }
+    if (ev.penetration > c.max_penetration && ws.fault == StepFault::none) {
+      ws.fault = StepFault::penetration;
+      ws.fault_element = c.inner;
+      ws.fault_contact = static_cast<int>(i);
+    }
+  }
+}
+
+}  // namespace rotordem::core

@@ -33,6 +33,11 @@
 #pragma once
 
 #include <cmath>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/forces/force_frame.h"
 
 #include "core/model/model.h"
 #include "core/run/run.h"
@@ -174,5 +179,13 @@ inline double contact_energy(const ContactPair& c, double s) {
   }
   return 0.0;  // unreachable: every law returns above
 }
+
+// The contact pool: every pair's normal and tangential force and its moments; the trial
+// tangential histories go to ws.trial_contacts, the per-pair results to ws.contact_eval. A pair
+// beyond its resolution bound asks for a refined step (ws.refine), beyond max_penetration the
+// step faults (ws.fault). Defined in hertz_contact.cc.
+void add_contact_forces(const Model& m, const ForceFrame& fr,
+                        const std::vector<ContactHistory>& committed, double slip_dt,
+                        Workspace& ws, Eigen::VectorXd& f);
 
 }  // namespace rotordem::core

@@ -1,6 +1,9 @@
 // Oil-film bearings (core/forces/oil_film.h): their compile step (the film and its metal
 // contact, compiled by compile_contact()).
+#include "core/forces/oil_film.h"
+
 #include "core/model/compile_context.h"
+#include "core/model/workspace.h"
 
 #include <cmath>
 #include <numbers>
@@ -95,3 +98,34 @@ void CompileContext::compile_bearings() {
 }
 
 }  // namespace rotordem::core::detail
+
+namespace rotordem::core {
+
+void add_film_forces(const Model& m, const ForceFrame& fr, Workspace& ws, Eigen::VectorXd& f) {
+  for (std::size_t i = 0; i < m.bearings.size(); ++i) {
+    const Bearing& b = m.bearings[i];
+    const Kinematics j = kinematics(m, b.journal, fr.q, fr.v);
+    const Kinematics h = kinematics(m, b.housing, fr.q, fr.v);
+    const double dx = j.x - h.x, dy = j.y - h.y;
+    FilmEval& ev = ws.film_eval[i];
+    if (dx * dx + dy * dy >= b.clearance * b.clearance) {
+      ev = FilmEval{};  // film broken: the metal contact pair carries the load
+      ev.eccentricity = std::sqrt(dx * dx + dy * dy) / b.clearance;
+      continue;
+    }
+    ev = evaluate_film(b, dx, dy, j.vx - h.vx, j.vy - h.vy, fr.rate(m, b.journal),
+                       fr.rate(m, b.housing));
+    if (ev.clamped) ++ws.film_clamped_evaluations;
+    if (ev.eccentricity > ws.film_eccentricity_bound[i] && ws.refine == RefineReason::none) {
+      ws.refine = RefineReason::film;
+      ws.refine_index = static_cast<int>(i);
+      ws.refine_value = ev.eccentricity;
+    }
+    add_force(m, b.journal, ev.fx, ev.fy, f);
+    add_force(m, b.housing, -ev.fx, -ev.fy, f);
+    add_torque(m, b.journal, ev.torque_journal, ws.drive_torque, f);
+    add_torque(m, b.housing, ev.torque_housing, ws.drive_torque, f);
+  }
+}
+
+}  // namespace rotordem::core

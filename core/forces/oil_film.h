@@ -44,6 +44,9 @@
 #include <cmath>
 #include <numbers>
 
+#include <Eigen/Core>
+
+#include "core/forces/force_frame.h"
 #include "core/model/model.h"
 
 namespace rotordem::core {
@@ -192,5 +195,11 @@ inline FilmCoefficients film_coefficients(const Bearing& b, double dx, double dy
   }
   return out;
 }
+
+// The bearing pool: every film's force and moments on journal and housing, the per-bearing
+// results in ws.film_eval. A journal outside the clearance circle has a broken film (its metal
+// contact, in the contact pool, carries the load); beyond the resolution bound the step is
+// refined (ws.refine). Defined in oil_film.cc.
+void add_film_forces(const Model& m, const ForceFrame& fr, Workspace& ws, Eigen::VectorXd& f);
 
 }  // namespace rotordem::core

@@ -4,6 +4,9 @@
 // k [N/m], c [N s/m], (x_0, y_0) the element's rest position [m].
 #pragma once
 
+#include <Eigen/Core>
+
+#include "core/forces/force_frame.h"
 #include "core/model/model.h"
 
 namespace rotordem::core {
@@ -12,6 +15,16 @@ inline void support_force(const SupportSpring& s, double x, double y, double vx,
                           double* fx, double* fy) {
   *fx = -s.kx * (x - s.anchor[0]) - s.cx * vx;
   *fy = -s.ky * (y - s.anchor[1]) - s.cy * vy;
+}
+
+// The support pool: every SupportSpring's force on its element.
+inline void add_support_forces(const Model& m, const ForceFrame& fr, Eigen::VectorXd& f) {
+  for (const SupportSpring& s : m.supports) {
+    const Kinematics k = kinematics(m, s.element, fr.q, fr.v);
+    double fx = 0.0, fy = 0.0;
+    support_force(s, k.x, k.y, k.vx, k.vy, &fx, &fy);
+    add_force(m, s.element, fx, fy, f);
+  }
 }
 
 inline double support_energy(const SupportSpring& s, double x, double y) {

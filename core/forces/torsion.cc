@@ -1,5 +1,9 @@
-// Torsion links (core/forces/torsion.h): their compile step.
+// Torsion links (core/forces/torsion.h): their compile step and their pool.
+#include "core/forces/torsion.h"
+
+#include "core/forces/dynamics.h"
 #include "core/model/compile_context.h"
+#include "core/model/workspace.h"
 
 
 namespace rotordem::core::detail {
@@ -34,3 +38,16 @@ void CompileContext::compile_torsion_links() {
 }
 
 }  // namespace rotordem::core::detail
+
+namespace rotordem::core {
+
+void add_torsion_moments(const Model& m, const ForceFrame& fr, Workspace& ws, Eigen::VectorXd& f) {
+  for (const TorsionLink& l : m.torsion) {
+    const double dphi = spin_angle(m, ws, l.a, fr.t, fr.q) - spin_angle(m, ws, l.b, fr.t, fr.q);
+    const double moment = torsion_moment(l, dphi, fr.rate(m, l.a) - fr.rate(m, l.b));
+    add_torque(m, l.a, moment, ws.drive_torque, f);
+    add_torque(m, l.b, -moment, ws.drive_torque, f);
+  }
+}
+
+}  // namespace rotordem::core

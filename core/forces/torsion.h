@@ -6,6 +6,9 @@
 // form above is the same spring without round-off accumulation.
 #pragma once
 
+#include <Eigen/Core>
+
+#include "core/forces/force_frame.h"
 #include "core/model/model.h"
 
 namespace rotordem::core {
@@ -13,6 +16,10 @@ namespace rotordem::core {
 inline double torsion_moment(const TorsionLink& l, double dphi, double dw) {
   return -l.k * dphi - l.c * dw;  // on a; dphi = phi_a - phi_b
 }
+
+// The torsion-link pool: equal and opposite moments on the spins of both ends (a driven end
+// passes its moment to the drive). Defined in torsion.cc.
+void add_torsion_moments(const Model& m, const ForceFrame& fr, Workspace& ws, Eigen::VectorXd& f);
 
 inline double torsion_energy(const TorsionLink& l, double dphi) { return 0.5 * l.k * dphi * dphi; }
 

@@ -1,5 +1,8 @@
-// Unbalances (core/forces/unbalance.h): their compile step.
+// Unbalances (core/forces/unbalance.h): their compile step and their pool.
+#include "core/forces/unbalance.h"
+
 #include "core/model/compile_context.h"
+#include "core/model/workspace.h"
 
 #include <cmath>
 
@@ -37,3 +40,76 @@ void CompileContext::compile_unbalances() {
 }
 
 }  // namespace rotordem::core::detail
+
+namespace rotordem::core {
+
+namespace {
+
+// Re-synchronise the drive rotation recurrence with a direct sin/cos this often, so that
+// round-off of the recurrence (~1e-16 per step) never accumulates beyond ~1e-12.
+constexpr int kTrigResyncSteps = 4096;
+
+// cos and sin of the drive phase at t, by rotation recurrence when t advances by the fixed
+// step (or half of it) at constant speed; direct otherwise.
+inline void drive_trig(Workspace& ws, double t, double* c, double* s) {
+  if (t == ws.trig_t) {
+    *c = ws.trig_c;
+    *s = ws.trig_s;
+    return;
+  }
+  const bool steady = ws.trig_t >= 0.0 && ws.drive.constant_at(ws.trig_t);
+  if (steady && ws.trig_steps_since_sync < kTrigResyncSteps) {
+    if (t == ws.trig_t + ws.dt) {
+      const double nc = ws.trig_c * ws.rot_step_c - ws.trig_s * ws.rot_step_s;
+      const double ns = ws.trig_s * ws.rot_step_c + ws.trig_c * ws.rot_step_s;
+      ws.trig_c = nc;
+      ws.trig_s = ns;
+      ws.trig_t = t;
+      ++ws.trig_steps_since_sync;
+      *c = nc;
+      *s = ns;
+      return;
+    }
+    if (t == ws.trig_t + 0.5 * ws.dt) {
+      *c = ws.trig_c * ws.rot_half_c - ws.trig_s * ws.rot_half_s;
+      *s = ws.trig_s * ws.rot_half_c + ws.trig_c * ws.rot_half_s;
+      return;
+    }
+  }
+  const double phase = ws.drive.phase(t);
+  ws.trig_c = std::cos(phase);
+  ws.trig_s = std::sin(phase);
+  ws.trig_t = t;
+  ws.trig_steps_since_sync = 0;
+  *c = ws.trig_c;
+  *s = ws.trig_s;
+}
+
+}  // namespace
+
+void add_unbalance_forces(const Model& m, const ForceFrame& fr, Workspace& ws, Eigen::VectorXd& f) {
+  if (m.unbalances.empty()) return;
+  double cd = 1.0, sd = 0.0;
+  if (m.has_driven) drive_trig(ws, fr.t, &cd, &sd);
+  const double a_drive = ws.drive.accel(fr.t);
+  for (const Unbalance& u : m.unbalances) {
+    double c = 0.0, s = 0.0, w = 0.0, a = 0.0;
+    if (m.spin[u.element] == SpinMode::driven) {
+      c = cd * u.cos_phase - sd * u.sin_phase;
+      s = sd * u.cos_phase + cd * u.sin_phase;
+      w = fr.w_drive;
+      a = a_drive;
+    } else {  // free spin (compile() rejects unbalance on non-spinning elements)
+      const double theta = fr.q[m.spin_dof[u.element]] + u.phase;
+      c = std::cos(theta);
+      s = std::sin(theta);
+      w = fr.v[m.spin_dof[u.element]];
+      a = ws.spin_accel[u.element];
+    }
+    double fx = 0.0, fy = 0.0;
+    unbalance_force(u, c, s, w, a, &fx, &fy);
+    add_force(m, u.element, fx, fy, f);
+  }
+}
+
+}  // namespace rotordem::core

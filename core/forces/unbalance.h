@@ -8,6 +8,9 @@
 // the element's mass and polar inertia.
 #pragma once
 
+#include <Eigen/Core>
+
+#include "core/forces/force_frame.h"
 #include "core/model/model.h"
 
 namespace rotordem::core {
@@ -19,5 +22,9 @@ inline void unbalance_force(const Unbalance& u, double cos_theta, double sin_the
   *fx = u.me * (w2 * cos_theta + a * sin_theta);
   *fy = u.me * (w2 * sin_theta - a * cos_theta);
 }
+
+// The unbalance pool: driven elements take the drive phase from the workspace's rotation
+// recurrence (Workspace::trig_*), free ones their spin DOF. Defined in unbalance.cc.
+void add_unbalance_forces(const Model& m, const ForceFrame& fr, Workspace& ws, Eigen::VectorXd& f);
 
 }  // namespace rotordem::core

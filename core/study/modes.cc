@@ -14,27 +14,15 @@
 
 #include "core/forces/oil_film.h"
 #include "core/study/modes_linear.h"
+#include "core/study/modes_parts.h"
 #include "core/run/simulate.h"
 
 namespace rotordem::core {
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
-// Central-difference step of the film linearisation, relative to the clearance (the film
-// force is smooth inside eps < 1: truncation ~h^2, rounding ~1e-16/h, both ~1e-10 here).
-constexpr double kFilmStep = 1e-6;
-// Newton for the static equilibrium keeps every journal inside this eccentricity.
-constexpr double kMaxNewtonEccentricity = 0.98;
-constexpr int kMaxNewtonIterations = 100;
-constexpr int kMaxLineSearchHalvings = 60;
-// Converged when the residual force is this small relative to the largest static load.
-constexpr double kNewtonForceTolerance = 1e-11;
-// An eigenvalue s of the damped problem is real (an overdamped motion) when |Im s| is below
-// this fraction of |s|; it is a rigid-body motion when |s| is below this fraction of the
-// largest |s| squared-root scale (see below).
-constexpr double kRealEigenvalue = 1e-9;
+using namespace modes_detail;  // the pieces of the analysis (modes_parts.h)
+
 // Two stiffness matrices are "the same" (x and y problems identical) within this relative
 // difference of their largest entry.
 constexpr double kIsotropyTolerance = 1e-12;
@@ -43,221 +31,6 @@ constexpr double kIsotropyTolerance = 1e-12;
 constexpr double kOwnMassRounding = 1e-12;
 // A generated torsion link is recognised by its stiffness GJ/L to this relative precision.
 constexpr double kLinkMatch = 1e-9;
-
-std::string fmt(double x, int digits = 6) {
-  std::ostringstream os;
-  os.precision(digits);
-  os << x;
-  return os.str();
-}
-
-int tdof(const Model& m, int e, int dir) { return m.dof[e] < 0 ? -1 : m.dof[e] + dir; }
-
-double element_position(const Model& m, int e, int dir, const Eigen::VectorXd& q) {
-  return m.dof[e] < 0 ? m.rest_position[e][dir] : q[m.dof[e] + dir];
-}
-
-// A linear spring s between DOF ia (or, if -1, a point held at pa) and DOF ib (pb):
-// the force on a is -s (u_a - u_b); fixed ends go into b.
-void add_spring(Eigen::MatrixXd& k, Eigen::VectorXd* b, int ia, double pa, int ib, double pb,
-                double s) {
-  if (ia >= 0) {
-    k(ia, ia) += s;
-    if (ib >= 0) {
-      k(ia, ib) -= s;
-    } else if (b) {
-      (*b)[ia] += s * pb;
-    }
-  }
-  if (ib >= 0) {
-    k(ib, ib) += s;
-    if (ia >= 0) {
-      k(ib, ia) -= s;
-    } else if (b) {
-      (*b)[ib] += s * pa;
-    }
-  }
-}
-
-// ---- the linear lateral system on the Model's translational DOFs: f = -K q - C v + b ----
-struct LateralSystem {
-  Eigen::MatrixXd k, c;
-  Eigen::VectorXd b;     // support anchors, fixed shaft nodes, bending links to fixed elements
-  Eigen::VectorXd mass;  // per DOF [kg]
-};
-
-LateralSystem lateral_system(const Model& m, bool with_shafts) {
-  const int n = m.num_translational_dof;
-  LateralSystem s{Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Zero(n, n),
-                  Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n)};
-  for (int d = 0; d < n; ++d) s.mass[d] = 1.0 / m.inv_inertia[d];
-  for (const SupportSpring& sp : m.supports) {
-    const int d = m.dof[sp.element];
-    s.k(d, d) += sp.kx;
-    s.k(d + 1, d + 1) += sp.ky;
-    s.c(d, d) += sp.cx;
-    s.c(d + 1, d + 1) += sp.cy;
-    s.b[d] += sp.kx * sp.anchor[0];
-    s.b[d + 1] += sp.ky * sp.anchor[1];
-  }
-  for (const BendingLink& l : m.bending) {
-    for (int dir = 0; dir < 2; ++dir) {
-      const int ia = tdof(m, l.a, dir), ib = tdof(m, l.b, dir);
-      if (ia >= 0 && ia == ib) continue;  // both ends in one rigid body
-      add_spring(s.k, &s.b, ia, m.rest_position[l.a][dir], ib, m.rest_position[l.b][dir], l.k);
-      add_spring(s.c, nullptr, ia, 0.0, ib, 0.0, l.c);
-    }
-  }
-  if (!with_shafts) return s;
-  for (const ShaftOperator& op : m.shafts) {
-    const Eigen::MatrixXd ks = op.beam.stiffness_matrix();
-    const int nn = static_cast<int>(op.nodes.size());
-    for (int dir = 0; dir < 2; ++dir) {
-      for (int i = 0; i < nn; ++i) {
-        const int di = tdof(m, op.nodes[i], dir);
-        if (di < 0) continue;
-        for (int j = 0; j < nn; ++j) {
-          const int dj = tdof(m, op.nodes[j], dir);
-          if (dj >= 0) {
-            s.k(di, dj) += ks(i, j);
-            s.c(di, dj) += op.beta * ks(i, j);
-          } else {
-            s.b[di] -= ks(i, j) * m.rest_position[op.nodes[j]][dir];
-          }
-        }
-      }
-    }
-  }
-  return s;
-}
-
-// Per-element elastic force of the supports, links and shafts for element displacements u
-// (one direction): what lateral_system's K and b express, element by element.
-Eigen::VectorXd element_forces(const Model& m, int dir, const Eigen::VectorXd& u) {
-  Eigen::VectorXd f = Eigen::VectorXd::Zero(m.num_elements);
-  for (const SupportSpring& sp : m.supports) {
-    f[sp.element] -= (dir == 0 ? sp.kx : sp.ky) * (u[sp.element] - sp.anchor[dir]);
-  }
-  for (const BendingLink& l : m.bending) {
-    const double fa = -l.k * (u[l.a] - u[l.b]);
-    f[l.a] += fa;
-    f[l.b] -= fa;
-  }
-  for (const ShaftOperator& op : m.shafts) {
-    const int nn = static_cast<int>(op.nodes.size());
-    std::vector<double> w(nn), fw(nn), scratch(op.beam.scratch_size());
-    for (int k = 0; k < nn; ++k) w[k] = u[op.nodes[k]];
-    op.beam.apply(w.data(), fw.data(), scratch.data());
-    for (int k = 0; k < nn; ++k) f[op.nodes[k]] += fw[k];
-  }
-  return f;
-}
-
-// ---- constraints: oil-film journals pinned to their housings at rest ----
-struct Reduction {
-  std::vector<int> map;     // per translational DOF: reduced index, -1 when held to ground
-  std::vector<int> parity;  // per reduced index: its direction (0: x, 1: y)
-  int size = 0;
-};
-
-Reduction pin_journals(const Model& m, bool pin) {
-  const int n = m.num_translational_dof;
-  const int ground = n;
-  std::vector<int> parent(n + 1);
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  if (pin) {
-    for (const Bearing& b : m.bearings) {
-      for (int dir = 0; dir < 2; ++dir) {
-        const int j = tdof(m, b.journal, dir), h = tdof(m, b.housing, dir);
-        const int rj = find(j < 0 ? ground : j), rh = find(h < 0 ? ground : h);
-        if (rj == rh) continue;
-        // The ground stays a root; otherwise the lower DOF does (deterministic).
-        if (rj == ground || (rh != ground && rj < rh)) {
-          parent[rh] = rj;
-        } else {
-          parent[rj] = rh;
-        }
-      }
-    }
-  }
-  Reduction r;
-  r.map.assign(n, -1);
-  std::map<int, int> index_of_root;
-  for (int d = 0; d < n; ++d) {
-    const int root = find(d);
-    if (root == ground) continue;
-    auto [it, inserted] = index_of_root.emplace(root, r.size);
-    if (inserted) {
-      ++r.size;
-      r.parity.push_back(d % 2);
-    }
-    r.map[d] = it->second;
-  }
-  return r;
-}
-
-Eigen::MatrixXd reduce_matrix(const Eigen::MatrixXd& a, const Reduction& r) {
-  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(r.size, r.size);
-  for (Eigen::Index i = 0; i < a.rows(); ++i) {
-    if (r.map[i] < 0) continue;
-    for (Eigen::Index j = 0; j < a.cols(); ++j) {
-      if (r.map[j] >= 0) out(r.map[i], r.map[j]) += a(i, j);
-    }
-  }
-  return out;
-}
-
-Eigen::VectorXd reduce_vector(const Eigen::VectorXd& a, const Reduction& r) {
-  Eigen::VectorXd out = Eigen::VectorXd::Zero(r.size);
-  for (Eigen::Index i = 0; i < a.size(); ++i) {
-    if (r.map[i] >= 0) out[r.map[i]] += a[i];
-  }
-  return out;
-}
-
-// The reduced indices of one direction, ascending, and the inverse map.
-struct DirectionIndex {
-  std::vector<int> reduced;       // sub index -> reduced index
-  std::vector<int> sub_of;        // reduced index -> sub index (-1: other direction)
-};
-
-DirectionIndex direction_index(const Reduction& r, int dir) {
-  DirectionIndex d;
-  d.sub_of.assign(r.size, -1);
-  for (int i = 0; i < r.size; ++i) {
-    if (r.parity[i] != dir) continue;
-    d.sub_of[i] = static_cast<int>(d.reduced.size());
-    d.reduced.push_back(i);
-  }
-  return d;
-}
-
-Eigen::MatrixXd sub_matrix(const Eigen::MatrixXd& a, const std::vector<int>& idx) {
-  const Eigen::Index n = static_cast<Eigen::Index>(idx.size());
-  Eigen::MatrixXd out(n, n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    for (Eigen::Index j = 0; j < n; ++j) out(i, j) = a(idx[i], idx[j]);
-  }
-  return out;
-}
-
-Eigen::VectorXd sub_vector(const Eigen::VectorXd& a, const std::vector<int>& idx) {
-  Eigen::VectorXd out(static_cast<Eigen::Index>(idx.size()));
-  for (std::size_t i = 0; i < idx.size(); ++i) out[static_cast<Eigen::Index>(i)] = a[idx[i]];
-  return out;
-}
-
-// Scales a real shape so that its largest component is +1.
-Eigen::VectorXd unit_shape(Eigen::VectorXd v) {
-  Eigen::Index k = 0;
-  const double largest = v.cwiseAbs().maxCoeff(&k);
-  if (largest > 0.0) v /= v[k];
-  return v;
-}
 
 // ---- shaft geometry from the scene (the FE check's distributed mass) ----
 struct ShaftInterval {
@@ -525,104 +298,6 @@ std::vector<double> fe_torsion(const Scene& scene, const Model& m) {
   return generalized_frequencies(k, mass);
 }
 
-// ---- oil films at speed ----
-double spin_rate_at(const Model& m, int e, double omega) {
-  return m.spin[e] == SpinMode::none ? 0.0 : omega;
-}
-
-struct FilmState {
-  double dx, dy, eps;
-};
-
-FilmState film_state(const Model& m, const Bearing& b, const Eigen::VectorXd& q) {
-  const double dx = element_position(m, b.journal, 0, q) - element_position(m, b.housing, 0, q);
-  const double dy = element_position(m, b.journal, 1, q) - element_position(m, b.housing, 1, q);
-  return {dx, dy, std::hypot(dx, dy) / b.clearance};
-}
-
-Vec2 film_force(const Model& m, const Bearing& b, double dx, double dy, double dvx, double dvy,
-                double omega) {
-  const FilmEval ev = evaluate_film(b, dx, dy, dvx, dvy, spin_rate_at(m, b.journal, omega),
-                                    spin_rate_at(m, b.housing, omega));
-  return {ev.fx, ev.fy};
-}
-
-// dF/d(dx, dy) (position = true) or dF/d(dvx, dvy) at rest, by central differences.
-Eigen::Matrix2d film_derivative(const Model& m, const Bearing& b, double dx, double dy,
-                                double omega, bool position) {
-  const double h = kFilmStep * b.clearance * (position ? 1.0 : std::max(std::abs(omega), 1.0));
-  Eigen::Matrix2d d;
-  for (int j = 0; j < 2; ++j) {
-    const double px = j == 0 ? h : 0.0, py = j == 0 ? 0.0 : h;
-    const Vec2 plus = position ? film_force(m, b, dx + px, dy + py, 0, 0, omega)
-                               : film_force(m, b, dx, dy, px, py, omega);
-    const Vec2 minus = position ? film_force(m, b, dx - px, dy - py, 0, 0, omega)
-                                : film_force(m, b, dx, dy, -px, -py, omega);
-    d(0, j) = (plus[0] - minus[0]) / (2.0 * h);
-    d(1, j) = (plus[1] - minus[1]) / (2.0 * h);
-  }
-  return d;
-}
-
-// Adds a relative 2x2 block G (force on the journal per unit journal-minus-housing motion,
-// sign: f = -G u) to a translational matrix.
-void add_relative_block(const Model& m, const Bearing& b, const Eigen::Matrix2d& g,
-                        Eigen::MatrixXd& k) {
-  for (int r = 0; r < 2; ++r) {
-    for (int c = 0; c < 2; ++c) {
-      const int jr = tdof(m, b.journal, r), jc = tdof(m, b.journal, c);
-      const int hr = tdof(m, b.housing, r), hc = tdof(m, b.housing, c);
-      if (jr >= 0 && jc >= 0) k(jr, jc) += g(r, c);
-      if (jr >= 0 && hc >= 0) k(jr, hc) -= g(r, c);
-      if (hr >= 0 && jc >= 0) k(hr, jc) -= g(r, c);
-      if (hr >= 0 && hc >= 0) k(hr, hc) += g(r, c);
-    }
-  }
-}
-
-// b - K q + film forces: the static residual force per translational DOF [N].
-Eigen::VectorXd static_residual(const Model& m, const LateralSystem& s, const Eigen::VectorXd& q,
-                                double omega, double* max_eps) {
-  Eigen::VectorXd r = s.b - s.k * q;
-  *max_eps = 0.0;
-  for (const Bearing& b : m.bearings) {
-    const FilmState st = film_state(m, b, q);
-    *max_eps = std::max(*max_eps, st.eps);
-    const Vec2 f = film_force(m, b, st.dx, st.dy, 0.0, 0.0, omega);
-    for (int dir = 0; dir < 2; ++dir) {
-      const int j = tdof(m, b.journal, dir), h = tdof(m, b.housing, dir);
-      if (j >= 0) r[j] += f[dir];
-      if (h >= 0) r[h] -= f[dir];
-    }
-  }
-  return r;
-}
-
-// The journal offset d (journal - housing) at which the film force at rest equals `target`
-// (2D Newton with a line search inside the clearance).
-Vec2 single_bearing_offset(const Model& m, const Bearing& b, const Vec2& target, double omega) {
-  const double t = std::hypot(target[0], target[1]);
-  if (t == 0.0) return {0.0, 0.0};
-  Eigen::Vector2d d(-0.5 * b.clearance * target[0] / t, -0.5 * b.clearance * target[1] / t);
-  auto res = [&](const Eigen::Vector2d& x) {
-    const Vec2 f = film_force(m, b, x[0], x[1], 0, 0, omega);
-    return Eigen::Vector2d(f[0] - target[0], f[1] - target[1]);
-  };
-  Eigen::Vector2d r = res(d);
-  for (int it = 0; it < kMaxNewtonIterations && r.norm() > kNewtonForceTolerance * t; ++it) {
-    const Eigen::Matrix2d jac = film_derivative(m, b, d[0], d[1], omega, true);
-    const Eigen::Vector2d step = jac.fullPivLu().solve(-r);
-    double alpha = 1.0;
-    for (int h = 0; h < kMaxLineSearchHalvings; ++h, alpha *= 0.5) {
-      const Eigen::Vector2d trial = d + alpha * step;
-      if (trial.norm() < kMaxNewtonEccentricity * b.clearance && res(trial).norm() < r.norm()) break;
-    }
-    d += alpha * step;
-    r = res(d);
-  }
-  return {d[0], d[1]};
-}
-
 }  // namespace
 
 LateralStatics lateral_statics(const Model& model, int direction, const Eigen::VectorXd& loads,
@@ -680,7 +355,8 @@ LateralStatics lateral_statics(const Model& model, int direction, const Eigen::V
 
 namespace {
 
-// The pieces of analyse_modes(), in order.
+// analyse_modes(): the stages in order, assembling the report (the pieces are in
+// modes_parts.h).
 class Analysis {
  public:
   Analysis(const Scene& scene, const Model& m, const ModesOptions& o)
@@ -831,33 +507,13 @@ class Analysis {
     p.fe_check = "undamped problems only";
     LateralSystem s = lateral_system(m_, true);
     s.b += m_.gravity_force.head(m_.num_translational_dof);
-    const Eigen::VectorXd q = equilibrium(s);
+    const Eigen::VectorXd q = static_equilibrium(m_, s, omega_, o_.speed_rpm);
     for (const ModeNode& nd : r_.nodes) {
       r_.equilibrium.push_back({element_position(m_, nd.element, 0, q),
                                 element_position(m_, nd.element, 1, q)});
     }
     Eigen::MatrixXd k = s.k, c = s.c;
-    for (const Bearing& b : m_.bearings) {
-      const FilmState st = film_state(m_, b, q);
-      BearingLinearisation bl;
-      bl.name = b.name;
-      bl.eccentricity = st.eps;
-      bl.offset = {st.dx, st.dy};
-      bl.force = film_force(m_, b, st.dx, st.dy, 0, 0, omega_);
-      const double load_x = -bl.force[0], load_y = -bl.force[1];
-      bl.attitude_deg = (st.eps > 0.0 && std::hypot(load_x, load_y) > 0.0)
-                            ? std::atan2(load_x * st.dy - load_y * st.dx,
-                                         load_x * st.dx + load_y * st.dy) * 180.0 / kPi
-                            : 0.0;
-      const FilmCoefficients fc =
-          film_coefficients(b, st.dx, st.dy, spin_rate_at(m_, b.journal, omega_),
-                            spin_rate_at(m_, b.housing, omega_), std::max(std::abs(omega_), 1.0));
-      bl.stiffness << fc.k[0][0], fc.k[0][1], fc.k[1][0], fc.k[1][1];
-      bl.damping << fc.c[0][0], fc.c[0][1], fc.c[1][0], fc.c[1][1];
-      add_relative_block(m_, b, bl.stiffness, k);
-      add_relative_block(m_, b, bl.damping, c);
-      r_.bearings.push_back(bl);
-    }
+    r_.bearings = linearise_films(m_, q, omega_, k, c);
     for (const ContactPair& cp : m_.contacts) {
       if (cp.bearing >= 0) continue;
       double dx = 0.0, dy = 0.0;
@@ -874,144 +530,19 @@ class Analysis {
     damped_modes(k, c, s.mass);
   }
 
-  // Newton on b - K q + F_film(q) = 0 from the journals-pinned solution with each journal
-  // moved to where its film alone carries the pin's reaction.
-  Eigen::VectorXd equilibrium(const LateralSystem& s) {
-    const int n = m_.num_translational_dof;
-    const Reduction red = pin_journals(m_, true);
-    const Eigen::MatrixXd kr = reduce_matrix(s.k, red);
-    const Eigen::FullPivLU<Eigen::MatrixXd> lu(kr);
-    if (kr.rows() > 0 && !lu.isInvertible()) {
-      throw std::runtime_error("no static equilibrium: with the journals pinned the system has a "
-                               "rigid-body motion (an element or shaft held by nothing)");
-    }
-    const Eigen::VectorXd qr =
-        kr.rows() > 0 ? Eigen::VectorXd(lu.solve(reduce_vector(s.b, red))) : Eigen::VectorXd();
-    Eigen::VectorXd q = Eigen::VectorXd::Zero(n);
-    for (int d = 0; d < n; ++d) {
-      q[d] = red.map[d] >= 0 ? qr[red.map[d]] : m_.rest_position[m_.dof_element[d]][d % 2];
-    }
-    // Pinned journals on fixed housings sit at the housing centre.
-    for (const Bearing& b : m_.bearings) {
-      for (int dir = 0; dir < 2; ++dir) {
-        const int j = tdof(m_, b.journal, dir);
-        if (j >= 0 && red.map[j] < 0) q[j] = element_position(m_, b.housing, dir, q);
-      }
-    }
-    double eps = 0.0;
-    const Eigen::VectorXd r0 = s.b - s.k * q;  // the pins' reactions are -r0 at the journals
-    // Journals of one rigid body share a DOF: its reaction is split evenly among their
-    // bearings and the DOF moves by the mean of their offsets (each bearing taking the whole
-    // load, offsets added once per bearing, started a rigid rotor beyond eps 0.98 at some
-    // speeds, e.g. the bundled rig at 3700 and 6000 rpm, and Newton never took a step).
-    std::vector<int> sharing(static_cast<std::size_t>(n), 0);
-    for (const Bearing& b : m_.bearings) {
-      if (m_.dof[b.journal] >= 0) ++sharing[static_cast<std::size_t>(m_.dof[b.journal])];
-    }
-    for (const Bearing& b : m_.bearings) {
-      const int j = m_.dof[b.journal];
-      if (j < 0) continue;
-      const double share = 1.0 / sharing[static_cast<std::size_t>(j)];
-      const Vec2 d = single_bearing_offset(m_, b, {-share * r0[j], -share * r0[j + 1]}, omega_);
-      q[j] += share * d[0];
-      q[j + 1] += share * d[1];
-    }
-    const double load_scale = std::max(s.b.cwiseAbs().maxCoeff(), 1e-30);
-    Eigen::VectorXd r = static_residual(m_, s, q, omega_, &eps);
-    int it = 0;
-    for (; it < kMaxNewtonIterations && r.cwiseAbs().maxCoeff() > kNewtonForceTolerance * load_scale;
-         ++it) {
-      Eigen::MatrixXd jac = -s.k;
-      for (const Bearing& b : m_.bearings) {
-        const FilmState st = film_state(m_, b, q);
-        add_relative_block(m_, b, film_derivative(m_, b, st.dx, st.dy, omega_, true), jac);
-      }
-      const Eigen::VectorXd step = jac.partialPivLu().solve(-r);
-      if (!step.allFinite()) break;
-      double alpha = 1.0;
-      Eigen::VectorXd trial, rt;
-      for (int h = 0; h < kMaxLineSearchHalvings; ++h, alpha *= 0.5) {
-        trial = q + alpha * step;
-        rt = static_residual(m_, s, trial, omega_, &eps);
-        if (eps < kMaxNewtonEccentricity && rt.norm() < r.norm()) break;
-      }
-      if (!(eps < kMaxNewtonEccentricity)) break;
-      q = trial;
-      r = rt;
-    }
-    if (!(r.cwiseAbs().maxCoeff() <= kNewtonForceTolerance * load_scale)) {
-      throw std::runtime_error("no static equilibrium found at " + fmt(o_.speed_rpm) +
-                               " rpm (residual " + fmt(r.cwiseAbs().maxCoeff()) + " N after " +
-                               std::to_string(it) + " Newton steps): a journal may be pushed "
-                               "beyond eps = " + fmt(kMaxNewtonEccentricity) + " by its load");
-    }
-    return q;
-  }
-
+  // The damped eigenproblem (modes_damped.cc), its lowest oscillating modes reported and an
+  // unstable one warned about.
   void damped_modes(const Eigen::MatrixXd& k, const Eigen::MatrixXd& c, const Eigen::VectorXd& mass) {
     ModeProblem& p = r_.lateral;
     const int n = static_cast<int>(mass.size());
     p.num_dof = n;
     if (n == 0) return;
-    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(2 * n, 2 * n);
-    a.topRightCorner(n, n).setIdentity();
-    const Eigen::VectorXd inv_m = mass.cwiseInverse();
-    a.bottomLeftCorner(n, n) = -(inv_m.asDiagonal() * k);
-    a.bottomRightCorner(n, n) = -(inv_m.asDiagonal() * c);
-    const Eigen::EigenSolver<Eigen::MatrixXd> solver(a);
-    if (solver.info() != Eigen::Success) throw std::runtime_error("damped modes: eigensolver failed");
-    const Eigen::VectorXcd s = solver.eigenvalues();
-    const double scale = s.cwiseAbs().maxCoeff();
-    struct Entry {
-      Eigen::Index i;
-      double im;
-    };
-    std::vector<Entry> oscillating;
-    for (Eigen::Index i = 0; i < s.size(); ++i) {
-      const double mag = std::abs(s[i]);
-      // Rigid-body motions have s = 0 to rounding (~eps * |s|max, whose square is the
-      // eigenvalue scale of K phi = omega^2 M phi).
-      if (mag <= std::sqrt(kRigidBodyTolerance) * scale) {
-        ++p.num_rigid_body;
-      } else if (std::abs(s[i].imag()) <= kRealEigenvalue * mag) {
-        ++p.num_overdamped;
-      } else if (s[i].imag() > 0.0) {
-        oscillating.push_back({i, s[i].imag()});
-      }
-    }
-    std::sort(oscillating.begin(), oscillating.end(),
-              [](const Entry& x, const Entry& y) { return x.im < y.im; });
-    const Eigen::MatrixXcd& v = solver.eigenvectors();
-    for (const Entry& en : oscillating) {
+    const DampedSpectrum sp = solve_damped(k, c, mass);
+    p.num_rigid_body += sp.num_rigid_body;
+    p.num_overdamped += sp.num_overdamped;
+    for (const Eigen::Index i : sp.oscillating) {
       if (static_cast<int>(p.modes.size()) >= o_.max_modes) break;
-      const std::complex<double> si = s[en.i];
-      Mode md;
-      md.frequency_hz = si.imag() / kTwoPi;
-      md.damping_ratio = -si.real() / std::abs(si);
-      md.stable = si.real() <= 0.0;
-      // Whirl: the modal angular momentum sum m Im(x conj(y)) against the spin (CCW, +z).
-      double momentum = 0.0;
-      for (int d = 0; d + 1 < n; d += 2) {
-        momentum += mass[d] * (v(d, en.i) * std::conj(v(d + 1, en.i))).imag();
-      }
-      md.direction = (momentum >= 0.0) == (omega_ >= 0.0) ? "forward" : "backward";
-      const Eigen::Index num_nodes = static_cast<Eigen::Index>(r_.nodes.size());
-      md.shape_x = Eigen::VectorXcd::Zero(num_nodes);
-      md.shape_y = Eigen::VectorXcd::Zero(num_nodes);
-      std::complex<double> largest = 0.0;
-      for (Eigen::Index nn = 0; nn < num_nodes; ++nn) {
-        const int d = m_.dof[r_.nodes[static_cast<std::size_t>(nn)].element];
-        if (d < 0) continue;
-        md.shape_x[nn] = v(d, en.i);
-        md.shape_y[nn] = v(d + 1, en.i);
-        for (const std::complex<double>& z : {md.shape_x[nn], md.shape_y[nn]}) {
-          if (std::abs(z) > std::abs(largest)) largest = z;
-        }
-      }
-      if (std::abs(largest) > 0.0) {
-        md.shape_x /= largest;
-        md.shape_y /= largest;
-      }
+      Mode md = damped_mode(sp, i, mass, m_, r_.nodes, omega_);
       if (!md.stable) {
         r_.warnings.push_back("unstable lateral mode at " + fmt(md.frequency_hz) + " Hz (" +
                               fmt(md.frequency_hz * 60.0 / o_.speed_rpm) +

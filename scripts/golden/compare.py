@@ -42,6 +42,24 @@ def cmp_val(path, a, b):
 def h5(a, b):
     import h5py
     fa, fb = h5py.File(a, "r"), h5py.File(b, "r")
+    # Object references (dimension scales' DIMENSION_LIST / REFERENCE_LIST) compare by the path
+    # they point to: two files' references are distinct objects even when identical. Paths come
+    # from one walk of each file (h5py's .name of a dereferenced object searches the file).
+    def path_index(f):
+        index = {}
+        f.visititems(lambda n, o: index.setdefault(h5py.h5o.get_info(o.id).addr, "/" + n))
+        return index
+    index = {id(fa): path_index(fa), id(fb): path_index(fb)}
+    def names(v, f):
+        if isinstance(v, h5py.Reference):
+            return index[id(f)].get(h5py.h5o.get_info(f[v].id).addr) if v else None
+        if isinstance(v, np.ndarray) and (v.dtype.kind == 'O' or v.dtype.names):
+            if v.dtype.names:
+                return [tuple(names(x[n], f) for n in v.dtype.names) for x in v.ravel()]
+            return [names(x, f) for x in v.ravel()]
+        if isinstance(v, np.void) and v.dtype.names:
+            return tuple(names(v[n], f) for n in v.dtype.names)
+        return v.tolist() if isinstance(v, np.generic) else v
     def attrs(path, oa, ob):
         for k in oa.attrs:
             if skip(k):
@@ -50,7 +68,10 @@ def h5(a, b):
                 fails.append(f"missing attr in B: {path}@{k}")
                 continue
             va, vb = oa.attrs[k], ob.attrs[k]
-            if not np.array_equal(np.asarray(va), np.asarray(vb)):
+            if isinstance(va, np.ndarray) and (va.dtype.kind == 'O' or va.dtype.names):
+                if names(va, fa) != names(vb, fb):
+                    fails.append(f"attr {path}@{k}: {names(va, fa)!r} vs {names(vb, fb)!r}")
+            elif not np.array_equal(np.asarray(va), np.asarray(vb)):
                 fails.append(f"attr {path}@{k}: {va!r} vs {vb!r}")
     def walk(path, ga, gb):
         attrs(path, ga, gb)
