@@ -54,7 +54,8 @@ template <>
 struct EnumNames<core::BearingModel> {
   static constexpr std::array kNames{ROTORDEM_API_ENUM_NAME(core::BearingModel, capone),
                                      ROTORDEM_API_ENUM_NAME(core::BearingModel, ocvirk_pi),
-                                     ROTORDEM_API_ENUM_NAME(core::BearingModel, full_film)};
+                                     ROTORDEM_API_ENUM_NAME(core::BearingModel, full_film),
+                                     ROTORDEM_API_ENUM_NAME(core::BearingModel, long_full_film)};
 };
 template <>
 struct EnumNames<core::IntegratorKind> {

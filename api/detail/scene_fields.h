@@ -214,7 +214,8 @@ struct FieldsOf<core::BearingDesc> {
     v.field("model", b.model,
             {.description = "Oil-film force. capone: pi-film short bearing, Capone closed form "
                             "(Adiletta et al.); ocvirk_pi: fixed-arc pi-film Ocvirk forces; "
-                            "full_film: 2-pi Sommerfeld short bearing (cross-checks only)"});
+                            "full_film: 2-pi Sommerfeld short bearing (cross-checks only); "
+                            "long_full_film: 2-pi Sommerfeld infinitely long bearing (L/D >= 2)"});
     v.field("length", b.length,
             {.description = "Axial bearing length L",
              .unit = "m",

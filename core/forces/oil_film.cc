@@ -13,8 +13,6 @@ namespace rotordem::core::detail {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-// Short-bearing theory over-predicts the load by > 20 % beyond this L/D (docs/physics.md §1.5).
-constexpr double kShortBearingMaxSlenderness = 0.5;
 // Journal radius and D/2 of its bearing are "the same" within this relative difference.
 constexpr double kRadiusMatchTolerance = 1e-3;
 
@@ -62,9 +60,13 @@ void CompileContext::compile_bearings() {
                                    " m differs from diameter/2 = " + fmt(r) +
                                    " m; the bearing uses diameter/2");
     }
-    if (bd.length / bd.diameter > kShortBearingMaxSlenderness) {
-      warning(p + "/length", "L/D = " + fmt(bd.length / bd.diameter) +
-                                 " > 0.5: the short-bearing model over-predicts the load by > 20 %");
+    const FilmSlenderness range = film_slenderness(bd.model);
+    if (bd.length / bd.diameter > range.max_ratio) {
+      warning(p + "/length", "L/D = " + fmt(bd.length / bd.diameter) + " > " +
+                                 fmt(range.max_ratio) + ": " + range.above);
+    } else if (bd.length / bd.diameter < range.min_ratio) {
+      warning(p + "/length", "L/D = " + fmt(bd.length / bd.diameter) + " < " +
+                                 fmt(range.min_ratio) + ": " + range.below);
     }
     if (elements[j].spin == SpinMode::none && elements[h].spin == SpinMode::none) {
       warning(p, "neither journal nor housing spins: the film only acts as a squeeze film");

@@ -28,6 +28,14 @@
 //   full_film  F_r = -K pi epsdot (1 + 2 eps^2)/(1 - eps^2)^2.5
 //              F_t =  K pi eps (omega - 2 phidot)/(2 (1 - eps^2)^1.5)
 //
+// Model `long_full_film`: the infinitely long bearing with a full 2-pi film, in its own module
+// core/forces/film_long.h (docs/physics.md §1.8).
+//
+// The film models are registered here: the enum BearingModel (core/model/scene.h) and its JSON
+// name (api/enum_names.h), and one `case` per model in each function below that switches on it
+// (evaluate_film, film_load_number, film_slenderness); the compiler lists every switch a new model
+// must join. Everything else (step limits, modes, Floquet, outputs) uses these functions.
+//
 // Film singularity: the forces grow like (1 - eps^2)^-2..-2.5. The film is evaluated at
 // min(eps, eps_max) along the actual direction (eps_max = 0.99 by default); beyond eps = 1
 // the film is broken and the bearing's metal contact (core/forces/hertz_contact.h) takes over.
@@ -42,10 +50,12 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include <Eigen/Core>
 
+#include "core/forces/film_long.h"
 #include "core/forces/force_frame.h"
 #include "core/model/model.h"
 
@@ -116,7 +126,8 @@ inline void polar_film_force(const Bearing& b, double x, double y, double xd, do
       f_t = k * kPi * eps * wedge / (2.0 * std::pow(one, 1.5));
       break;
     case BearingModel::capone:
-      assert(false && "capone has its own closed form (capone_force)");
+    case BearingModel::long_full_film:
+      assert(false && "capone and long_full_film have their own closed forms");
       break;
   }
   *fx = f_r * er_x + f_t * et_x;
@@ -156,12 +167,59 @@ inline FilmEval evaluate_film(const Bearing& b, double dx, double dy, double dvx
       inv_root = 1.0 / std::sqrt(1.0 - eps_eval * eps_eval);
       break;
     }
+    case BearingModel::long_full_film: {
+      long_film_force(b, x, y, xd, yd, omega, &out.fx, &out.fy);
+      const double eps_eval = std::min(eps, b.eps_max);
+      inv_root = 1.0 / std::sqrt(1.0 - eps_eval * eps_eval);
+      break;
+    }
   }
   const double couette = -b.couette_factor * (w_journal - w_housing) * inv_root;
   const double ex_f = dx * out.fy - dy * out.fx;  // (e x F)_z
   out.torque_journal = couette - 0.5 * ex_f;
   out.torque_housing = -out.torque_journal - ex_f;
   return out;
+}
+
+// Static load capacity W / sigma_F of the film at eccentricity eps (0 <= eps < 1), sigma_F =
+// omega force_factor: what the step-limit estimate inverts for a bearing's design eccentricity
+// (core/run/stability.cc). The short-bearing models share the pi-film's Phi (docs/physics.md
+// §1.4; the 2-pi short film carries more, the estimate only needs the order of magnitude).
+inline double film_load_number(const Bearing& b, double eps) {
+  switch (b.model) {
+    case BearingModel::capone:
+    case BearingModel::ocvirk_pi:
+    case BearingModel::full_film: {
+      const double one = 1.0 - eps * eps;
+      return eps * std::sqrt(16.0 * eps * eps + std::numbers::pi * std::numbers::pi * one) /
+             (one * one);
+    }
+    case BearingModel::long_full_film:
+      return long_film_load_number(b, eps);
+  }
+  return 0.0;
+}
+
+// The range of L/D in which a model is meant to be used, and what goes wrong outside it (the
+// compile step warns).
+struct FilmSlenderness {
+  double min_ratio = 0.0, max_ratio = 0.0;  // [-] L/D
+  const char* below = "";                   // what happens below min_ratio / above max_ratio
+  const char* above = "";
+};
+inline FilmSlenderness film_slenderness(BearingModel model) {
+  switch (model) {
+    case BearingModel::capone:
+    case BearingModel::ocvirk_pi:
+    case BearingModel::full_film:
+      // Short-bearing theory over-predicts the load by > 20 % beyond L/D 0.5 (physics.md §1.5).
+      return {0.0, 0.5, "", "the short-bearing model over-predicts the load by > 20 %"};
+    case BearingModel::long_full_film:
+      // Side leakage, which the long-bearing model neglects, matters for short bearings (§1.8).
+      return {2.0, std::numeric_limits<double>::infinity(),
+              "the long-bearing model neglects side leakage and over-predicts the load", ""};
+  }
+  return {};
 }
 
 // Linear stiffness and damping of the film at journal offset (dx, dy) [m] from the housing,

@@ -108,6 +108,7 @@ enum class BearingModel {
   capone,     // pi-film short bearing, Capone closed form (used by Adiletta et al.)
   ocvirk_pi,  // fixed-arc pi-film Ocvirk forces (cross-check only)
   full_film,  // 2-pi Sommerfeld short bearing (cross-check only)
+  long_full_film,  // 2-pi Sommerfeld infinitely long bearing (slender bearings, L/D >= 2)
 };
 
 // A plain journal bearing between a journal disk and a housing element.

@@ -226,11 +226,9 @@ double design_eccentricity(const Model& m, const Bearing& b, double omega_run) {
   int carrying = 0;
   for (const Bearing& other : m.bearings) carrying += m.dof[other.journal] >= 0 ? 1 : 0;
   const double load = mass * std::hypot(m.gravity[0], m.gravity[1]) / std::max(1, carrying);
-  // Phi(eps) = W / sigma_F = eps sqrt(16 eps^2 + pi^2 (1 - eps^2)) / (1 - eps^2)^2 (§1.4).
-  auto phi = [](double e) {
-    const double one = 1.0 - e * e;
-    return e * std::sqrt(16.0 * e * e + std::numbers::pi * std::numbers::pi * one) / (one * one);
-  };
+  // Phi(eps) = W / sigma_F of the bearing's film model (film_load_number, oil_film.h; for the
+  // short-bearing models eps sqrt(16 eps^2 + pi^2 (1 - eps^2)) / (1 - eps^2)^2, §1.4).
+  auto phi = [&b](double e) { return film_load_number(b, e); };
   double lo = 0.0, hi = 0.999;
   for (int it = 0; it < kBisections; ++it) (phi(0.5 * (lo + hi)) < load / sigma ? lo : hi) = 0.5 * (lo + hi);
   const Vec2 pj = initial_centre(m, b.journal), ph = initial_centre(m, b.housing);

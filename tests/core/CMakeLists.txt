@@ -5,6 +5,7 @@ target_include_directories(rotordem_test_scenes INTERFACE ${CMAKE_CURRENT_SOURCE
 
 add_executable(core_tests
   contact_test.cc
+  film_long_test.cc
   jeffcott_test.cc
   oil_film_test.cc
   rub_jeffcott_test.cc
