@@ -24,23 +24,47 @@
 # /data volume, so a new container with the same volume serves the finished jobs and re-runs the
 # interrupted ones. Extra `docker run` arguments are appended to the serve command line.
 #
+# Builders: `RUN --mount=type=cache` needs BuildKit (Docker 23+ by default, or DOCKER_BUILDKIT=1)
+# or podman/buildah 4+. Without a registry (these test machines), podman builds it once the two
+# Debian base images exist locally: tests/container/base_images.sh and deploy/README.md.
+#
 # HEALTHCHECK: `rotordem healthcheck` (a GET /livez with a deadline, built into the binary)
 # rather than curl: the runtime image needs no HTTP client program, and the check cannot hang.
 
 FROM debian:bookworm AS build
 ARG DEBIAN_FRONTEND=noninteractive
+# SUNDIALS: the server links only libsundials_cvode (stiff/CMakeLists.txt), but Debian's
+# libsundials-dev depends on every SUNDIALS module and their MPI, PETSc, hypre and Fortran
+# development packages (about 500 packages, most of this stage's download). The stage installs
+# the CVODE runtime library and unpacks only the headers and the linker symlink of
+# libsundials-dev (the same source version; the headers need no MPI: sundials_config.h is
+# self-contained), so the build is identical and the stage several minutes cheaper.
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
       build-essential cmake ninja-build pkg-config \
       libeigen3-dev libboost1.81-dev nlohmann-json3-dev libhdf5-dev libsqlite3-dev zlib1g-dev \
-      libsundials-dev libhiredis-dev nodejs npm \
- && rm -rf /var/lib/apt/lists/*
+      libsundials-cvode6 libhiredis-dev nodejs npm ccache \
+ && cd /tmp && apt-get download libsundials-dev \
+ && dpkg-deb -x libsundials-dev_*.deb /tmp/sundials \
+ && cp -a /tmp/sundials/usr/include/. /usr/include/ \
+ && multiarch=$(dpkg-architecture -qDEB_HOST_MULTIARCH) \
+ && cp -a /tmp/sundials/usr/lib/$multiarch/libsundials_cvode.so /usr/lib/$multiarch/ \
+ && rm -rf /tmp/sundials /tmp/libsundials-dev_*.deb /var/lib/apt/lists/*
 WORKDIR /src
 COPY . .
-RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DROTORDEM_BUILD_TESTS=OFF \
+# ccache and npm's download cache live in build cache mounts (BuildKit and podman/buildah keep
+# them between builds, outside every image layer): a rebuild after a source change recompiles
+# only the changed translation units instead of the whole server (tests/container measures both).
+RUN --mount=type=cache,id=rotordem-ccache,target=/ccache \
+    --mount=type=cache,id=rotordem-npm,target=/root/.npm \
+    export CCACHE_DIR=/ccache CCACHE_MAXSIZE=2G \
+ && cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DROTORDEM_BUILD_TESTS=OFF \
+      -DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache \
  && cmake --build /build --target rotordem \
+ && { ccache --show-stats | grep -E 'Hits|Misses' || true; } \
  && install -D -m 0755 /build/server/rotordem /out/rotordem \
- && strip /out/rotordem
+ && strip /out/rotordem \
+ && rm -rf /build
 
 FROM debian:bookworm-slim AS runtime
 ARG DEBIAN_FRONTEND=noninteractive
