@@ -140,21 +140,12 @@ void check_runup_options(const Model& m, const RunupOptions& o) {
   if (m.num_translational_dof == 0) bad("scene: no element moves laterally");
 }
 
-RunupResult runup(const Model& m, const RunupOptions& o, const RunupHooks& hooks) {
-  check_runup_options(m, o);
-  const auto wall0 = std::chrono::steady_clock::now();
-  RunupResult out;
-  const std::vector<Channel> channels = channels_of(m, o);
-  for (const Channel& c : channels) out.channels.push_back(c.name);
-  const int nc = static_cast<int>(channels.size());
+namespace {
 
-  const double w0 = rpm_to_rad_s(o.from_rpm), w1 = rpm_to_rad_s(o.to_rpm);
-  const double w_max = std::max(w0, w1), w_min = std::min(w0, w1);
-  const double alpha = rpm_to_rad_s(o.rate_rpm_per_s);  // [rad/s^2]
-  out.ramp_time = (w1 - w0) / alpha;
-
-  // One step size for the ramp: the asked resolution at the top speed, within RK4's
-  // stability estimate at both ends (the film coefficients change with speed).
+// Stage 1. One step size for the ramp: the asked resolution at the top speed, within RK4's
+// stability estimate at both ends (the film coefficients change with speed).
+double ramp_step(const Model& m, const RunupOptions& o, double w_min, double w_max,
+                 RunupResult& out) {
   double dt = kTwoPi / (w_max * o.steps_per_revolution);
   out.step_limited_by = "steps_per_revolution";
   for (const double w : {w_min, w_max}) {
@@ -164,50 +155,75 @@ RunupResult runup(const Model& m, const RunupOptions& o, const RunupHooks& hooks
       out.step_limited_by = lim.limited_by;
     }
   }
-  out.dt = dt;
+  return dt;
+}
 
-  // Settle at the start speed, whole revolutions (the drive phase is 0 again at their end).
+// Stage 2. Settles at the start speed, whole revolutions (the drive phase is 0 again at their
+// end); false when that diverged.
+bool settle_at_start(const Model& m, const RunupOptions& o, double w0, double dt, State& s) {
   RunConfig cfg;
   cfg.speed_rpm = o.from_rpm;
-  State s = initial_state(m, cfg);
+  s = initial_state(m, cfg);
   s.contacts.assign(m.contacts.size(), ContactHistory{});
   FloquetOptions settle;
   settle.integrator = IntegratorKind::rk4;
   settle.steps_per_revolution =
       std::max(o.steps_per_revolution, static_cast<int>(std::ceil(kTwoPi / (w0 * dt))));
-  if (o.settle_revolutions > 0 &&
-      !advance_revolutions(m, o.from_rpm, o.settle_revolutions, settle, s)) {
-    out.status = RunupResult::Status::diverged;
-    out.reason = "diverged while settling at " + std::to_string(o.from_rpm) + " rpm";
-    out.reached_rpm = o.from_rpm;
-    return out;
+  return o.settle_revolutions <= 0 ||
+         advance_revolutions(m, o.from_rpm, o.settle_revolutions, settle, s);
+}
+
+// The ramp's channels sampled on the shaft angle (every 2 pi / samples_per_revolution).
+struct AngleSamples {
+  std::vector<std::vector<double>> x;  // channel-major
+  std::vector<double> t;               // [s] time of each sample
+};
+
+std::string fault_reason(const Model& m, const Workspace& ws, double t_prev) {
+  const double rpm = ws.drive.omega(t_prev) * 60.0 / kTwoPi;
+  const std::string element =
+      ws.fault_element >= 0 ? m.element_names[ws.fault_element] : std::string("?");
+  return std::string(ws.fault == StepFault::penetration ? "contact penetration beyond "
+                                                          "its bound"
+                                                        : "non-finite state") +
+         " at element \"" + element + "\", t = " + std::to_string(t_prev) + " s of the ramp, " +
+         std::to_string(rpm) + " rpm; try more steps_per_revolution";
+}
+
+void refinement_warnings(const std::int64_t (&refined)[4], RunupResult& out) {
+  if (refined[static_cast<int>(RefineReason::film)] > 0) {
+    out.warnings.push_back("under-resolved: " +
+                           std::to_string(refined[static_cast<int>(RefineReason::film)]) +
+                           " steps had a film eccentricity beyond the RK4 stability bound of dt; "
+                           "rerun with more steps_per_revolution");
   }
+  if (refined[static_cast<int>(RefineReason::penetration)] +
+          refined[static_cast<int>(RefineReason::impact)] > 0) {
+    out.warnings.push_back(
+        "under-resolved: " +
+        std::to_string(refined[static_cast<int>(RefineReason::penetration)] +
+                       refined[static_cast<int>(RefineReason::impact)]) +
+        " steps had a contact penetration or impact not resolved by dt; rerun with more "
+        "steps_per_revolution");
+  }
+}
 
-  Workspace ws(m);
-  ws.drive.omega_start = w0;
-  ws.drive.omega_run = w1;
-  ws.drive.ramp_time = out.ramp_time;
-  s.t = 0.0;
-  s.step = 0;
-  start_integration(m, IntegratorKind::rk4, dt, s, ws, false);
-  const ResolutionBounds rb = resolution_bounds(m, w_max, dt, o.safety_factor, IntegratorKind::rk4);
-  ws.film_eccentricity_bound = rb.film_eccentricity;
-  ws.penetration_bound = rb.penetration;
-
-  // Angle-domain samples, channel-major.
+// Stage 3. The ramp in fixed RK4 steps of dt; the channels are resampled on the shaft angle by
+// cubic Hermite interpolation from the position and velocity at the step ends.
+AngleSamples run_ramp(const Model& m, const RunupOptions& o, const RunupHooks& hooks,
+                      const std::vector<Channel>& channels, double dt, State& s, Workspace& ws,
+                      RunupResult& out) {
+  const int nc = static_cast<int>(channels.size());
   const int spr = o.samples_per_revolution;
   const double dphi = kTwoPi / spr;
   const double total_phase = ws.drive.phase(out.ramp_time);
   const std::size_t expected = static_cast<std::size_t>(total_phase / dphi) + 2;
-  std::vector<std::vector<double>> samples(nc);
-  for (auto& v : samples) v.reserve(expected);
-  std::vector<double> sample_time;
-  sample_time.reserve(expected);
-  auto push_state = [&](double t, const State& st) {
-    for (int c = 0; c < nc; ++c) samples[c].push_back(st.q[channels[c].dof]);
-    sample_time.push_back(t);
-  };
-  push_state(0.0, s);
+  AngleSamples a;
+  a.x.resize(nc);
+  for (auto& v : a.x) v.reserve(expected);
+  a.t.reserve(expected);
+  for (int c = 0; c < nc; ++c) a.x[c].push_back(s.q[channels[c].dof]);
+  a.t.push_back(0.0);
   std::int64_t next_sample = 1;
 
   const std::int64_t num_steps = static_cast<std::int64_t>(std::ceil(out.ramp_time / dt));
@@ -230,14 +246,7 @@ RunupResult runup(const Model& m, const RunupOptions& o, const RunupHooks& hooks
     }
     if (!step(m, s, ws)) {
       out.status = RunupResult::Status::diverged;
-      const double rpm = ws.drive.omega(t_prev) * 60.0 / kTwoPi;
-      const std::string element =
-          ws.fault_element >= 0 ? m.element_names[ws.fault_element] : std::string("?");
-      out.reason = std::string(ws.fault == StepFault::penetration ? "contact penetration beyond "
-                                                                     "its bound"
-                                                                   : "non-finite state") +
-                   " at element \"" + element + "\", t = " + std::to_string(t_prev) +
-                   " s of the ramp, " + std::to_string(rpm) + " rpm; try more steps_per_revolution";
+      out.reason = fault_reason(m, ws, t_prev);
       break;
     }
     ++refined[static_cast<int>(ws.refine)];
@@ -251,33 +260,26 @@ RunupResult runup(const Model& m, const RunupOptions& o, const RunupHooks& hooks
       const double f = std::clamp((tau - t_prev) / h, 0.0, 1.0);
       for (int c = 0; c < nc; ++c) {
         const int d = channels[c].dof;
-        samples[c].push_back(hermite(q0[c], v0[c], s.q[d], s.v[d], h, f));
+        a.x[c].push_back(hermite(q0[c], v0[c], s.q[d], s.v[d], h, f));
       }
-      sample_time.push_back(tau);
+      a.t.push_back(tau);
       ++next_sample;
     }
   }
   out.reached_rpm = ws.drive.omega(s.t) * 60.0 / kTwoPi;
-  if (refined[static_cast<int>(RefineReason::film)] > 0) {
-    out.warnings.push_back("under-resolved: " +
-                           std::to_string(refined[static_cast<int>(RefineReason::film)]) +
-                           " steps had a film eccentricity beyond the RK4 stability bound of dt; "
-                           "rerun with more steps_per_revolution");
-  }
-  if (refined[static_cast<int>(RefineReason::penetration)] +
-          refined[static_cast<int>(RefineReason::impact)] > 0) {
-    out.warnings.push_back(
-        "under-resolved: " +
-        std::to_string(refined[static_cast<int>(RefineReason::penetration)] +
-                       refined[static_cast<int>(RefineReason::impact)]) +
-        " steps had a contact penetration or impact not resolved by dt; rerun with more "
-        "steps_per_revolution");
-  }
+  refinement_warnings(refined, out);
+  return a;
+}
 
-  // ---- order tracking over the windows ----
+// Stage 4. Order tracking: a Hann-windowed DFT of each window of window_revolutions, every
+// hop_revolutions; an order k is the bin k * window_revolutions (exact in the angle domain).
+void track_orders(const RunupOptions& o, const std::vector<Channel>& channels,
+                  const DriveProfile& drive, const AngleSamples& a, RunupResult& out) {
+  const int nc = static_cast<int>(channels.size());
+  const int spr = o.samples_per_revolution;
   const int nwin = o.window_revolutions * spr;
   const int hop = o.hop_revolutions * spr;
-  const std::size_t total = sample_time.size();
+  const std::size_t total = a.t.size();
   std::vector<double> hann(nwin);
   double sum_w = 0.0;
   for (int n = 0; n < nwin; ++n) {
@@ -312,16 +314,16 @@ RunupResult runup(const Model& m, const RunupOptions& o, const RunupHooks& hooks
   for (std::size_t start = 0; start + nwin <= total; start += hop) {
     double t_mean = 0.0, w_mean = 0.0;
     for (int n = 0; n < nwin; ++n) {
-      t_mean += sample_time[start + n];
-      w_mean += ws.drive.omega(sample_time[start + n]);
+      t_mean += a.t[start + n];
+      w_mean += drive.omega(a.t[start + n]);
     }
     out.window_time.push_back(t_mean / nwin);
     out.window_speed_rpm.push_back(w_mean / nwin * 60.0 / kTwoPi);
     std::vector<std::vector<double>> spectra(nc, std::vector<double>(num_bins));
     for (int c = 0; c < nc; ++c) {
-      for (int j = 0; j < num_bins; ++j) spectra[c][j] = std::abs(bin(samples[c], start, j));
+      for (int j = 0; j < num_bins; ++j) spectra[c][j] = std::abs(bin(a.x[c], start, j));
       for (std::size_t k = 0; k < o.orders.size(); ++k) {
-        const std::complex<double> X = bin(samples[c], start, order_bins[k]);
+        const std::complex<double> X = bin(a.x[c], start, order_bins[k]);
         OrderTrack& tr = out.orders[c * o.orders.size() + k];
         tr.amplitude.push_back(std::abs(X));
         tr.phase_deg.push_back(wrap_deg(std::arg(X)));
@@ -330,6 +332,46 @@ RunupResult runup(const Model& m, const RunupOptions& o, const RunupHooks& hooks
     out.waterfall.push_back(std::move(spectra));
   }
   for (OrderTrack& tr : out.orders) locate_peak(out.window_speed_rpm, tr);
+}
+
+}  // namespace
+
+// The run-up as its stages: step size, settling, the ramp with angle sampling, order tracking.
+RunupResult runup(const Model& m, const RunupOptions& o, const RunupHooks& hooks) {
+  check_runup_options(m, o);
+  const auto wall0 = std::chrono::steady_clock::now();
+  RunupResult out;
+  const std::vector<Channel> channels = channels_of(m, o);
+  for (const Channel& c : channels) out.channels.push_back(c.name);
+
+  const double w0 = rpm_to_rad_s(o.from_rpm), w1 = rpm_to_rad_s(o.to_rpm);
+  const double w_max = std::max(w0, w1), w_min = std::min(w0, w1);
+  const double alpha = rpm_to_rad_s(o.rate_rpm_per_s);  // [rad/s^2]
+  out.ramp_time = (w1 - w0) / alpha;
+  const double dt = ramp_step(m, o, w_min, w_max, out);
+  out.dt = dt;
+
+  State s;
+  if (!settle_at_start(m, o, w0, dt, s)) {
+    out.status = RunupResult::Status::diverged;
+    out.reason = "diverged while settling at " + std::to_string(o.from_rpm) + " rpm";
+    out.reached_rpm = o.from_rpm;
+    return out;
+  }
+
+  Workspace ws(m);
+  ws.drive.omega_start = w0;
+  ws.drive.omega_run = w1;
+  ws.drive.ramp_time = out.ramp_time;
+  s.t = 0.0;
+  s.step = 0;
+  start_integration(m, IntegratorKind::rk4, dt, s, ws, false);
+  const ResolutionBounds rb = resolution_bounds(m, w_max, dt, o.safety_factor, IntegratorKind::rk4);
+  ws.film_eccentricity_bound = rb.film_eccentricity;
+  ws.penetration_bound = rb.penetration;
+
+  const AngleSamples samples = run_ramp(m, o, hooks, channels, dt, s, ws, out);
+  track_orders(o, channels, ws.drive, samples, out);
   if (hooks.progress) hooks.progress(1.0);
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return out;
