@@ -4,15 +4,18 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <mutex>
 #include <numbers>
 #include <thread>
 
 #include "core/analysis/poincare.h"
+#include "core/run/integrators/dopri5.h"
 #include "core/run/integrators/integrator.h"
 #include "core/run/integrators/select.h"
 #include "core/run/integrators/traits.h"
 #include "core/run/recorder.h"
+#include "core/run/run_loop.h"
 #include "core/run/series.h"
 #include "core/run/simulate.h"
 #include "core/run/stability.h"
@@ -69,6 +72,20 @@ constexpr double kCheckRevolutions = 12.0;
 constexpr double kStepBudgetFactor = 20.0;
 constexpr double kStepBudgetFloor = 2.0e6;
 
+// The map error of an adaptive run (dopri5, bdf; map_error): one revolution at the run's
+// tolerance against one at kMapErrorTightening times tighter, from kMapErrorRevolutions
+// consecutive states of the attractor. Their step sequences change from revolution to
+// revolution, so the sections scatter by this error instead of repeating to round-off.
+constexpr int kMapErrorRevolutions = 4;
+constexpr double kMapErrorTightening = 100.0;
+// The period test's tolerance is at least this many map errors: a section point carries the
+// error of every revolution before it, contracted by the orbit's multiplier mu (e / (1 - |mu|)),
+// and a mismatch is the difference of two of them. On the rub Jeffcott with tangential springs
+// (tests/stiff/adaptive_period_test.cc, dopri5 at 1e-6) the periodic orbits' mismatches are 6-28
+// map errors (1.20 omega_n: P1, 5.0e-4 = 7 map errors, tolerance 2.2e-3); the quasi-periodic and
+// chaotic ones' 0.04-1.2, at least 10x their tolerance.
+constexpr double kMapErrorsPerTolerance = 30.0;
+
 // The estimate of one speed (estimate_cost sums them; run_speed's step budget).
 struct SpeedCost {
   double revolutions = 0.0;
@@ -113,6 +130,48 @@ Eigen::MatrixXd section_points(const PoincareSeries& p, double length, double om
     pts(k, 3) = p.vy[k] / vscale;
   }
   return pts;
+}
+
+struct MapError {
+  double poincare = std::numeric_limits<double>::quiet_NaN();  // Poincare units, max norm
+  double position = std::numeric_limits<double>::quiet_NaN();  // error_length_scale units
+};
+
+// The one-revolution error of a dopri5 or bdf run on its attractor (see kMapErrorRevolutions),
+// from the run's final state; NaN when a revolution failed or the method is not adaptive.
+MapError map_error(const Model& m, const RunResult& run, int obs, double omega, double length,
+                   double tolerance) {
+  MapError out;
+  const IntegratorKind kind = run.integrator;
+  if ((kind != IntegratorKind::dopri5 && kind != IntegratorKind::bdf) || obs < 0 ||
+      !(omega > 0.0) || run.status != RunStatus::completed || run.final_state.q.size() == 0) {
+    return out;
+  }
+  const double tol = tolerance > 0.0 ? tolerance : detail::kDefaultTolerance;
+  RevolutionAdvancer at_run(m, kind, run.steps_per_revolution, omega, tol);
+  RevolutionAdvancer tight(m, kind, run.steps_per_revolution, omega, tol / kMapErrorTightening);
+  const double scale = error_length_scale(m), vscale = length * omega;
+  const int d = m.dof[obs];
+  State x = run.final_state;
+  tight.prepare(x);
+  double poincare = 0.0, position = 0.0;
+  for (int r = 0; r < kMapErrorRevolutions; ++r) {
+    State a = x;
+    at_run.prepare(a);
+    if (!at_run.advance(a) || !tight.advance(x)) return out;
+    for (int k = 0; k < m.num_translational_dof; ++k) {
+      position = std::max(position, std::fabs(a.q[k] - x.q[k]) / scale);
+    }
+    if (d >= 0) {
+      for (int k = 0; k < 2; ++k) {
+        poincare = std::max({poincare, std::fabs(a.q[d + k] - x.q[d + k]) / length,
+                             std::fabs(a.v[d + k] - x.v[d + k]) / vscale});
+      }
+    }
+  }
+  out.poincare = poincare;
+  out.position = position;
+  return out;
 }
 
 SpeedResult run_speed(const JobDesc& job, const Model& m, double rpm, const State* start,
@@ -212,6 +271,13 @@ SpeedResult run_speed(const JobDesc& job, const Model& m, double rpm, const Stat
     analysis::ClassifyOptions opt;
     opt.period.max_period = job.analysis.max_period;
     opt.period.tolerance = job.run.convergence_tolerance;
+    // dopri5 and bdf: the sections scatter by the map error (new step sequence every
+    // revolution), so the tolerance follows it; the error is also the run's resolution_error.
+    const MapError me = map_error(m, out.run, obs, omega, length, cfg.tolerance);
+    if (std::isfinite(me.poincare)) {
+      opt.period.tolerance = std::max(opt.period.tolerance, kMapErrorsPerTolerance * me.poincare);
+      out.run.resolution_error = me.position;
+    }
     opt.zero_one = job.analysis.zero_one_test;
     switch (job.analysis.plane) {
       case PoincarePlane::x_y:  // the classifier's default plane

@@ -13,3 +13,9 @@ gtest_discover_tests(stiff_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LAB
 add_executable(rub_gravity_tests rub_gravity_test.cc)
 target_link_libraries(rub_gravity_tests PRIVATE rotordem_stiff rotordem_core rotordem_test_scenes GTest::gtest_main rotordem_warnings)
 gtest_discover_tests(rub_gravity_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS validation)
+
+# The period test of dopri5 and bdf follows their measured map error (the rub Jeffcott with
+# gravity and tangential springs: period-1 at 1.20 omega_n, chaotic at 0.90).
+add_executable(adaptive_period_tests adaptive_period_test.cc)
+target_link_libraries(adaptive_period_tests PRIVATE rotordem_stiff rotordem_core rotordem_test_scenes GTest::gtest_main rotordem_warnings)
+gtest_discover_tests(adaptive_period_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS validation)
