@@ -116,7 +116,9 @@ struct RunResult {
   double resolution_error = -1.0;      // fixed step: the last dt vs dt/2 check, positions after
                                        // the checked span (automatic: one revolution on the
                                        // attractor; a given step: 4 revolutions from the window
-                                       // start), units of the length scale (< 0: not checked)
+                                       // start), units of the length scale (< 0: not checked);
+                                       // dopri5/bdf in a sweep: one revolution at the run's
+                                       // tolerance vs 100x tighter (sweep.cc map_error)
   double speed_rpm = 0.0;
   double dt = 0.0;                     // [s] (initial step for adaptive methods)
   int steps_per_revolution = 0;
