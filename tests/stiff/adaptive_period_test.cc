@@ -17,47 +17,22 @@
 #include "core/run/integrators/integrator.h"
 #include "core/study/sweep.h"
 #include "stiff/cvode_solver.h"
+#include "rub_jeffcott_gravity.h"
 #include "test_scenes.h"
 
 namespace rotordem::core {
 namespace {
 
 using testing::compile_or_throw;
-using testing::jeffcott;
 using testing::rad_s_to_rpm;
-using testing::ring;
 
-constexpr double kM = 1.0, kK = 1.0e6, kOmegaN = 1000.0, kDelta = 1.0e-4;
-constexpr double kXi = 0.05, kBeta = 20.0, kF = 0.1, kRho = 0.4, kG = 0.5;
-
-Scene rub_tangential_scene() {
-  Scene s = jeffcott(kM, kK, 2.0 * kXi * kM * kOmegaN, kRho * kDelta * kM);
-  s.name = "rub_jeffcott_gravity_tangential";
-  s.elements.push_back(ring("case", 0.05 + kDelta));
-  ContactDesc c{"rotor", "case", {}};
-  c.law.law = NormalLaw::linear;
-  c.law.linear_stiffness = kBeta * kK;
-  c.law.restitution = 1.0;
-  c.law.friction = kF;
-  c.law.tangential_spring = true;  // the incremental K_s spring: automatic's rule gives dopri5
-  s.contacts.push_back(c);
-  s.gravity = {0.0, -kG * kOmegaN * kOmegaN * kDelta};
-  return s;
-}
+using rub_jeffcott::kDelta;
+using rub_jeffcott::kOmegaN;
 
 std::vector<SpeedResult> sweep_with(const std::shared_ptr<const Model>& model,
                                     IntegratorKind kind, int steps_per_rev,
                                     const std::vector<double>& speeds_rpm) {
-  JobDesc job;
-  job.name = "rub_tangential";
-  job.sweep.speeds_rpm = speeds_rpm;
-  job.run.revolutions = 128;
-  job.run.discard_revolutions = 300;
-  job.run.max_transient_revolutions = 1500;
-  job.numerics.integrator = kind;
-  job.numerics.steps_per_revolution = steps_per_rev;
-  job.analysis.element = "rotor";
-  return run_sweep(job, model, 2).speeds;
+  return rub_jeffcott::sweep_with(model, "rub_tangential", kind, steps_per_rev, speeds_rpm);
 }
 
 std::vector<double> probe_ratios() {
@@ -70,7 +45,7 @@ std::vector<double> probe_ratios() {
 }
 
 TEST(AdaptivePeriod, TheToleranceFollowsTheMapError) {
-  const auto model = compile_or_throw(rub_tangential_scene());
+  const auto model = compile_or_throw(rub_jeffcott::scene(true));
   const std::vector<double> ratios = probe_ratios();
   std::vector<double> speeds;
   for (double r : ratios) speeds.push_back(rad_s_to_rpm(r * kOmegaN));
