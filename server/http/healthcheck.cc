@@ -3,24 +3,18 @@
 // The container's HEALTHCHECK runs this instead of curl: the runtime image then needs no HTTP
 // client and its libraries, and the check cannot hang (one deadline over connect, write and
 // read).
-#include <boost/asio/connect.hpp>
-#include <boost/asio/io_context.hpp>
-#include <boost/asio/ip/tcp.hpp>
-#include <chrono>
 #include <cstring>
 #include <iostream>
 #include <string>
 #include <vector>
 
 #include "server/http/config.h"
-#include "server/http/http_types.h"
+#include "server/http/http_client.h"
 #include "server/http/serve.h"
 
 namespace rotordem::server {
 
 namespace {
-
-using tcp = net::ip::tcp;
 
 constexpr const char* kUsage =
     "Usage: rotordem healthcheck [--listen HOST:PORT] [--path PATH] [--timeout SECONDS]\n"
@@ -77,48 +71,18 @@ int healthcheck_main(int argc, char** argv) {
     }
   }
 
-  net::io_context ioc;
-  beast::tcp_stream stream(ioc);
-  beast::flat_buffer buffer;
-  http::request<http::empty_body> request{http::verb::get, path, 11};
-  request.set(http::field::host, host);
-  request.set(http::field::user_agent, "rotordem-healthcheck");
-  request.keep_alive(false);
-  http::response<http::string_body> response;
-  beast::error_code failure;
-  tcp::resolver resolver(ioc);
-  const auto deadline = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-      std::chrono::duration<double>(timeout_s));
-  stream.expires_after(deadline);
-  resolver.async_resolve(host, port, [&](beast::error_code ec, tcp::resolver::results_type r) {
-    if (ec) {
-      failure = ec;
-      return;
-    }
-    stream.async_connect(r, [&](beast::error_code e, const tcp::endpoint&) {
-      if (e) {
-        failure = e;
-        return;
-      }
-      http::async_write(stream, request, [&](beast::error_code we, std::size_t) {
-        if (we) {
-          failure = we;
-          return;
-        }
-        http::async_read(stream, buffer, response,
-                         [&](beast::error_code re, std::size_t) { failure = re; });
-      });
-    });
-  });
-  ioc.run_for(deadline + std::chrono::seconds(1));
-  if (failure || !ioc.stopped()) {
+  HttpUrl url;
+  url.host = host;
+  url.port = port;
+  const HttpAnswer answer = http_get(url, path, "rotordem-healthcheck", timeout_s);
+  if (!answer.ok) {
     std::cerr << "rotordem healthcheck: http://" << host << ":" << port << path << ": "
-              << (failure ? failure.message() : "timed out") << '\n';
+              << answer.error << '\n';
     return 1;
   }
-  if (response.result() != http::status::ok) {
+  if (answer.status != 200) {
     std::cerr << "rotordem healthcheck: http://" << host << ":" << port << path << ": HTTP "
-              << response.result_int() << '\n';
+              << answer.status << '\n';
     return 1;
   }
   return 0;

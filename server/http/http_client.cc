@@ -41,19 +41,16 @@ std::optional<HttpUrl> parse_http_url(const std::string& text, std::string& erro
   return url;
 }
 
-HttpAnswer http_post(const HttpUrl& url, const std::string& path, const std::string& token,
-                     const std::string& content_type, const std::string& body,
-                     double timeout_s) {
+namespace {
+
+// One request on a fresh connection, resolve to read within one deadline.
+HttpAnswer exchange(const HttpUrl& url, http::request<http::string_body>& request,
+                    double timeout_s) {
   net::io_context ioc;
   beast::tcp_stream stream(ioc);
   beast::flat_buffer buffer;
-  http::request<http::string_body> request{http::verb::post, url.base_path + path, 11};
   request.set(http::field::host, url.host);
-  request.set(http::field::user_agent, "rotordem-worker");
-  request.set(http::field::content_type, content_type);
-  if (!token.empty()) request.set(http::field::authorization, "Bearer " + token);
   request.keep_alive(false);
-  request.body() = body;
   request.prepare_payload();
   http::response_parser<http::string_body> parser;
   parser.body_limit(64u << 20);
@@ -96,6 +93,26 @@ HttpAnswer http_post(const HttpUrl& url, const std::string& path, const std::str
   answer.status = static_cast<int>(parser.get().result_int());
   answer.body = parser.get().body();
   return answer;
+}
+
+}  // namespace
+
+HttpAnswer http_post(const HttpUrl& url, const std::string& path, const std::string& token,
+                     const std::string& content_type, const std::string& body,
+                     double timeout_s) {
+  http::request<http::string_body> request{http::verb::post, url.base_path + path, 11};
+  request.set(http::field::user_agent, "rotordem-worker");
+  request.set(http::field::content_type, content_type);
+  if (!token.empty()) request.set(http::field::authorization, "Bearer " + token);
+  request.body() = body;
+  return exchange(url, request, timeout_s);
+}
+
+HttpAnswer http_get(const HttpUrl& url, const std::string& path, const std::string& user_agent,
+                    double timeout_s) {
+  http::request<http::string_body> request{http::verb::get, url.base_path + path, 11};
+  request.set(http::field::user_agent, user_agent);
+  return exchange(url, request, timeout_s);
 }
 
 }  // namespace rotordem::server

@@ -1,5 +1,5 @@
 // A small blocking HTTP/1.1 client with one deadline per request (connect, write, read), for
-// `rotordem worker` (its result uploads to the API node). http:// only: workers reach the API
+// `rotordem worker` (its result uploads to the API node) and `rotordem healthcheck`. http:// only: workers reach the API
 // node on a private network or through a TLS-terminating proxy's plain side.
 #pragma once
 
@@ -27,5 +27,9 @@ struct HttpAnswer {
 HttpAnswer http_post(const HttpUrl& url, const std::string& path, const std::string& token,
                      const std::string& content_type, const std::string& body,
                      double timeout_s);
+
+// GET url.base_path + path without credentials (the health check of `rotordem healthcheck`).
+HttpAnswer http_get(const HttpUrl& url, const std::string& path, const std::string& user_agent,
+                    double timeout_s);
 
 }  // namespace rotordem::server
