@@ -4,7 +4,10 @@
 #include <cstring>
 #include <optional>
 #include <stdexcept>
+#include <string>
 #include <type_traits>
+
+#include "api/enum_names.h"
 
 namespace rotordem::server {
 
@@ -75,6 +78,35 @@ class Writer {
   }
 };
 
+// An enum read from a worker's body must be one of its enumerators: the merge indexes tables
+// by them (integrator traits, names), so an out-of-range value would read past a table.
+template <class T>
+concept NamedEnum = requires { api::EnumNames<T>::kNames; };
+
+// The enums without a name table: enumerators 0..last.
+template <class T>
+constexpr std::int64_t kLastEnumerator = -1;
+template <>
+constexpr std::int64_t kLastEnumerator<ShardStatus> = static_cast<std::int64_t>(ShardStatus::failed);
+template <>
+constexpr std::int64_t kLastEnumerator<core::analysis::Status> =
+    static_cast<std::int64_t>(core::analysis::Status::invalid_argument);
+
+template <class T>
+T checked_enum(std::int64_t x) {
+  if constexpr (NamedEnum<T>) {
+    for (const auto& [value, name] : api::EnumNames<T>::kNames) {
+      if (static_cast<std::int64_t>(value) == x) return value;
+    }
+  } else {
+    static_assert(kLastEnumerator<T> >= 0,
+                  "an enum in the shard codec needs its api::EnumNames table or kLastEnumerator");
+    if (x >= 0 && x <= kLastEnumerator<T>) return static_cast<T>(x);
+  }
+  throw std::runtime_error("the shard result holds " + std::to_string(x) +
+                           ", not a value of one of its enums");
+}
+
 class Reader {
  public:
   explicit Reader(std::string_view in) : in_(in) {}
@@ -105,7 +137,7 @@ class Reader {
     if constexpr (std::is_enum_v<T>) {
       std::int64_t x = 0;
       get(x);
-      v = static_cast<T>(x);
+      v = checked_enum<T>(x);
     } else if constexpr (std::is_same_v<T, bool>) {
       std::uint8_t b = 0;
       raw(&b, 1);

@@ -90,9 +90,9 @@ if(ROTORDEM_MYPY)
   set_tests_properties(client_python_types PROPERTIES TIMEOUT 300 LABELS unit)
 endif()
 
-# C++ unit tests of server pieces that need no socket (the cgroup CPU quota parser).
+# C++ unit tests of server pieces that need no socket (the cgroup CPU quota parser, the shard codec).
 include(GoogleTest)
-add_executable(server_unit_tests cpu_quota_test.cc)
+add_executable(server_unit_tests cpu_quota_test.cc shard_codec_test.cc)
 target_link_libraries(server_unit_tests PRIVATE rotordem_server GTest::gtest_main
   rotordem_warnings)
 gtest_discover_tests(server_unit_tests PROPERTIES LABELS unit)
