@@ -31,6 +31,7 @@ add_library(rotordem_core STATIC
   run/recorder.cc
   run/run_loop.cc
   run/simulate.cc
+  run/variational.cc
   run/stability.cc
   study/campbell.cc
   study/continuation.cc

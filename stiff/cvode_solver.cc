@@ -1,7 +1,7 @@
 #include "stiff/cvode_solver.h"
 #include "stiff/second_order_solver.h"
 
-#include <cvode/cvode.h>
+#include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_config.h>
 #include <sundials/sundials_context.h>
@@ -27,6 +27,20 @@ class CvodeSolver final : public core::StiffSolver {
     y_ = N_VNew_Serial(n_, ctx_);
     dky_ = N_VNew_Serial(n_, ctx_);
     atol_ = N_VNew_Serial(n_, ctx_);
+    if (!opt_.tangent_atol.empty()) {
+      w_ = N_VNew_Serial(n_, ctx_);
+      watol_ = N_VNew_Serial(n_, ctx_);
+      if (w_ == nullptr || watol_ == nullptr) {
+        ok_ = false;
+        error_ = "SUNDIALS allocation failed";
+        return;
+      }
+      for (int i = 0; i < n_; ++i) {
+        NV_Ith_S(watol_, i) = i < static_cast<int>(opt_.tangent_atol.size())
+                                  ? opt_.tangent_atol[i]
+                                  : opt_.tangent_atol.back();
+      }
+    }
     blocks_ = opt_.analytic_jacobian;
     mat_ = blocks_ ? make_second_order_matrix(n_ / 2, ctx_) : SUNDenseMatrix(n_, n_, ctx_);
     if (y_ == nullptr || dky_ == nullptr || atol_ == nullptr || mat_ == nullptr) {
@@ -51,6 +65,8 @@ class CvodeSolver final : public core::StiffSolver {
     if (mem_ != nullptr) CVodeFree(&mem_);
     if (ls_ != nullptr) SUNLinSolFree(ls_);
     if (mat_ != nullptr) SUNMatDestroy(mat_);
+    if (watol_ != nullptr) N_VDestroy(watol_);
+    if (w_ != nullptr) N_VDestroy(w_);
     if (atol_ != nullptr) N_VDestroy(atol_);
     if (dky_ != nullptr) N_VDestroy(dky_);
     if (y_ != nullptr) N_VDestroy(y_);
@@ -111,6 +127,33 @@ class CvodeSolver final : public core::StiffSolver {
 
   double last_step_start() const override { return t_start_; }
 
+  // CVODES forward sensitivity with one direction and a user right-hand side (no parameters):
+  // the tangent's equation is linear, w' = J(t, y) w, with the state's steps; staggered
+  // corrector (the state's Newton iteration converges first, then the tangent's with the same
+  // Newton matrix), the tangent in the error test.
+  bool reset_tangent(const double* w0) override {
+    if (!ok_ || !initialised_ || w_ == nullptr) return false;
+    std::copy(w0, w0 + n_, N_VGetArrayPointer(w_));
+    int flag = 0;
+    if (!tangent_initialised_) {
+      flag = CVodeSensInit1(mem_, 1, CV_STAGGERED, &CvodeSolver::tangent_rhs, &w_);
+      if (flag == CV_SUCCESS) flag = CVodeSensSVtolerances(mem_, opt_.tangent_rtol, &watol_);
+      if (flag == CV_SUCCESS) flag = CVodeSetSensErrCon(mem_, SUNTRUE);
+      tangent_initialised_ = flag == CV_SUCCESS;
+    } else {
+      flag = CVodeSensReInit(mem_, CV_STAGGERED, &w_);
+    }
+    return flag == CV_SUCCESS;
+  }
+
+  bool tangent(double* w) override {
+    if (!tangent_initialised_) return false;
+    double t = 0.0;
+    if (CVodeGetSens(mem_, &t, &w_) != CV_SUCCESS) return false;
+    std::copy(N_VGetArrayPointer(w_), N_VGetArrayPointer(w_) + n_, w);
+    return true;
+  }
+
   std::int64_t steps() const override { return steps_; }
   std::int64_t jacobian_updates() const override { return sys_.jacobian_evaluations; }
   std::string last_error() const override { return error_; }
@@ -130,6 +173,14 @@ class CvodeSolver final : public core::StiffSolver {
                ? 0
                : 1;
   }
+  static int tangent_rhs(int, sunrealtype t, N_Vector y, N_Vector ydot, int, N_Vector w,
+                         N_Vector wdot, void* data, N_Vector, N_Vector) {
+    auto* self = static_cast<CvodeSolver*>(data);
+    return self->sys_.tangent_rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot),
+                                  N_VGetArrayPointer(w), N_VGetArrayPointer(wdot))
+               ? 0
+               : 1;
+  }
   static int roots(sunrealtype t, N_Vector y, sunrealtype* g, void* data) {
     static_cast<CvodeSolver*>(data)->sys_.roots(t, N_VGetArrayPointer(y), g);
     return 0;
@@ -145,10 +196,11 @@ class CvodeSolver final : public core::StiffSolver {
   core::FirstOrderSystem& sys_;
   core::StiffOptions opt_;
   int n_ = 0;
-  bool ok_ = false, initialised_ = false;
+  bool ok_ = false, initialised_ = false, tangent_initialised_ = false;
   bool blocks_ = true;  // second-order block matrices (else dense, for CVODE's own DQ)
   SUNContext ctx_ = nullptr;
   N_Vector y_ = nullptr, dky_ = nullptr, atol_ = nullptr;
+  N_Vector w_ = nullptr, watol_ = nullptr;  // the tangent and its tolerances (reset_tangent)
   SUNMatrix mat_ = nullptr;
   SUNLinearSolver ls_ = nullptr;
   void* mem_ = nullptr;
@@ -170,7 +222,7 @@ std::unique_ptr<core::StiffSolver> make_cvode_solver(core::FirstOrderSystem& sys
 }
 
 void register_cvode() {
-  core::set_stiff_solver_factory(&make, "SUNDIALS CVODE " SUNDIALS_VERSION);
+  core::set_stiff_solver_factory(&make, "SUNDIALS CVODES " SUNDIALS_VERSION);
 }
 
 }  // namespace rotordem::stiff

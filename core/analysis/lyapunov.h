@@ -126,6 +126,42 @@ LyapunovResult largest_lyapunov(State reference, State perturbed, Advance&& adva
   return summarise_log_growth(log_growth, options);
 }
 
+// Tangent-vector version (docs/physics.md §5.2(a), variational form): the caller integrates
+// the variational equations w' = J(t, y) w along the reference and supplies
+//   next_log_growth() -> double   ln(|w_k| / |w_{k-1}|) of interval k, renormalising w itself,
+// the limit d0 -> 0 of ln(d_k / d0) above, with the same transient, averaging, blocks and
+// sequential stop. A non-finite value stops the run (status non_finite) with the statistics of
+// the completed intervals.
+template <class NextLogGrowth>
+LyapunovResult largest_lyapunov_tangent(NextLogGrowth&& next_log_growth,
+                                        const LyapunovOptions& options = {}) {
+  LyapunovResult bad;
+  if (options.num_transient < 0 || options.num_intervals < 1 || options.num_blocks < 2 ||
+      options.num_intervals < options.num_blocks || !(options.interval_length > 0.0)) {
+    return fail(bad, Status::invalid_argument,
+                "need num_transient >= 0, num_intervals >= num_blocks >= 2, interval_length > 0");
+  }
+  std::vector<double> log_growth;
+  log_growth.reserve(static_cast<std::size_t>(options.num_intervals));
+  const int total = options.num_transient + options.num_intervals;
+  for (int i = 0; i < total; ++i) {
+    const double g = next_log_growth();
+    if (!std::isfinite(g)) {
+      LyapunovResult partial = summarise_log_growth(log_growth, options);
+      return fail(partial, Status::non_finite,
+                  "the tangent integration failed at interval " + std::to_string(i));
+    }
+    if (i < options.num_transient) continue;
+    log_growth.push_back(g);
+    if (const int blocks = settled_blocks(log_growth, options); blocks > 0) {
+      LyapunovOptions done = options;
+      done.num_blocks = blocks;
+      return summarise_log_growth(log_growth, done);
+    }
+  }
+  return summarise_log_growth(log_growth, options);
+}
+
 // Plain-map version: x_{k+1} = map(x_k) with map: const Eigen::VectorXd& -> Eigen::VectorXd,
 // Euclidean distance, perturbation along (1, ..., 1) / sqrt(dim); one interval = one iterate.
 template <class Map>

@@ -7,6 +7,7 @@
 #include <limits>
 #include <mutex>
 #include <numbers>
+#include <optional>
 #include <thread>
 
 #include "core/analysis/poincare.h"
@@ -19,6 +20,7 @@
 #include "core/run/series.h"
 #include "core/run/simulate.h"
 #include "core/run/stability.h"
+#include "core/run/variational.h"
 #include "core/model/workspace.h"
 
 namespace rotordem::core {
@@ -50,8 +52,13 @@ constexpr int kLyapunovMinWindowIntervals = 100;
 constexpr double kConfidentWithoutLyapunov = 0.9;
 // Separation of the perturbed trajectory, in units of the length scale (docs/physics.md §5.2(a)).
 constexpr double kLyapunovSeparation = 1e-9;
-// bdf (no replay of a step sequence): the tolerance of both trajectories, 1e-3 of the separation.
+// bdf without a tangent-capable solver (no replay of a step sequence): the tolerance of both
+// trajectories, 1e-3 of the separation.
 constexpr double kBdfLyapunovTolerance = 1e-12;
+// bdf's variational exponent (variational_lyapunov): the state at the run's local tolerance
+// (core/run/implicit_step.cc's 1e-3 of the request), the unit tangent at this absolute one.
+constexpr double kBdfLyapunovStateFraction = 1e-3;
+constexpr double kBdfLyapunovTangentTolerance = 1e-8;
 // BDF steps per revolution in the cost estimate (the light/heavy journal rotors at 1e-6: 150-400).
 constexpr double kBdfEstimatedStepsPerRevolution = 400.0;
 // Cost model of estimate_cost: seconds per force evaluation and term (an element, a support,
@@ -318,7 +325,38 @@ SpeedResult run_speed(const JobDesc& job, const Model& m, double rpm, const Stat
 
 }  // namespace
 
-// Largest Lyapunov exponent per revolution. A fixed-step RK4 run at constant speed that kept its
+namespace {
+
+// bdf: the largest exponent from the variational equations (core/run/variational.h), from the
+// run's final state, with the two-trajectory method's transient, intervals, blocks and stop.
+// Empty when the registered stiff solver integrates no tangent.
+std::optional<analysis::LyapunovResult> variational_lyapunov(const Model& m, const RunResult& run,
+                                                             double omega, double length,
+                                                             double tolerance) {
+  const double tol = tolerance > 0.0 ? tolerance : detail::kDefaultTolerance;
+  VariationalAdvancer tangent(m, omega, length, kBdfLyapunovStateFraction * tol,
+                              kBdfLyapunovTangentTolerance);
+  if (!tangent.available()) return std::nullopt;
+  State s = run.final_state;
+  Eigen::VectorXd w = tangent.initial_tangent();
+  analysis::LyapunovOptions opt;
+  opt.num_transient = kLyapunovTransient;
+  opt.num_intervals = kLyapunovIntervals;
+  opt.num_blocks = kLyapunovBlocks;
+  opt.stop_below = analysis::kPeriodicLle;  // as the two-trajectory method (below)
+  analysis::LyapunovResult res =
+      analysis::largest_lyapunov_tangent([&] { return tangent.advance(s, w); }, opt);
+  if (res.status == analysis::Status::non_finite && !tangent.error().empty()) {
+    res.reason += ": " + tangent.error();
+  }
+  return res;
+}
+
+}  // namespace
+
+// Largest Lyapunov exponent per revolution. bdf: from the variational equations solved by the
+// stiff solver with the state (variational_lyapunov; the two trajectories below only when the
+// registered solver has no tangent). A fixed-step RK4 run at constant speed that kept its
 // window's section states (OutputRequest::section_states) is itself the reference: only the
 // perturbed trajectory is integrated, from the window's first section, one revolution per
 // interval against the stored sections (the same discrete map: the same step on the same grid).
@@ -327,6 +365,9 @@ SpeedResult run_speed(const JobDesc& job, const Model& m, double rpm, const Stat
 analysis::LyapunovResult lyapunov_exponent(const Model& m, const RunResult& run, double omega,
                                            double length, double tolerance) {
   const IntegratorKind kind = run.integrator;
+  if (kind == IntegratorKind::bdf && !(m.drive.run_up_duration > 0.0)) {
+    if (auto v = variational_lyapunov(m, run, omega, length, tolerance)) return *std::move(v);
+  }
   const std::vector<State>& window = run.section_states;
   const bool from_window = kind == IntegratorKind::rk4 && !(m.drive.run_up_duration > 0.0) &&
                            static_cast<int>(window.size()) >

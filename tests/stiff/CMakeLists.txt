@@ -19,3 +19,9 @@ gtest_discover_tests(rub_gravity_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 6
 add_executable(adaptive_period_tests adaptive_period_test.cc)
 target_link_libraries(adaptive_period_tests PRIVATE rotordem_stiff rotordem_core rotordem_test_scenes GTest::gtest_main rotordem_warnings)
 gtest_discover_tests(adaptive_period_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS validation)
+
+# The Lyapunov exponent of bdf from the variational equations (CVODES forward sensitivity):
+# a linear Jeffcott against its closed form, the rub Jeffcott with gravity against RK4 1600.
+add_executable(lyapunov_variational_tests lyapunov_variational_test.cc)
+target_link_libraries(lyapunov_variational_tests PRIVATE rotordem_stiff rotordem_core rotordem_test_scenes GTest::gtest_main rotordem_warnings)
+gtest_discover_tests(lyapunov_variational_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS validation)

@@ -17,6 +17,8 @@ std::string g_name;
 
 // Relative increment of the forward differences: sqrt of the machine epsilon.
 constexpr double kFdIncrement = 1.4901161193847656e-08;
+// Relative increment of the central differences (tangent_rhs): cbrt of the machine epsilon.
+constexpr double kCentralIncrement = 6.0554544523933395e-06;
 
 }  // namespace
 
@@ -235,6 +237,49 @@ bool FirstOrderSystem::jacobian(double t, const double* y, const double* ydot, d
   j.bottomLeftCorner(n, n) = blk_a_;
   j.bottomRightCorner(n, n) = blk_b_;
   return true;
+}
+
+bool FirstOrderSystem::tangent_rhs(double t, const double* y, const double* ydot,
+                                   const double* w, double* wdot) {
+  (void)ydot;
+  const int n = m_.num_dof;
+  for (int d = 0; d < n; ++d) wdot[d] = w[n + d];  // dq'/dv = I
+  if (num_groups_ == 0) {  // linear: J is the constant part, exact
+    for (int d = 0; d < n; ++d) {
+      double sum = 0.0;
+      for (int c = 0; c < n; ++c) sum += lin_a_(d, c) * w[c] + lin_b_(d, c) * w[n + c];
+      wdot[n + d] = sum;
+    }
+    return std::isfinite(Eigen::Map<const Eigen::VectorXd>(wdot, 2 * n).sum());
+  }
+  // h: the increment h w is cbrt(eps) of the state's size in its own scales (at least 1).
+  double w_norm = 0.0, y_norm = 0.0;
+  for (int d = 0; d < n; ++d) {
+    w_norm = std::max({w_norm, std::fabs(w[d]) / typical_q, std::fabs(w[n + d]) / typical_v});
+    y_norm = std::max({y_norm, std::fabs(y[d]) / typical_q, std::fabs(y[n + d]) / typical_v});
+  }
+  if (!(w_norm > 0.0)) {
+    for (int d = 0; d < n; ++d) wdot[n + d] = 0.0;
+    return std::isfinite(w_norm);
+  }
+  const double h = kCentralIncrement * std::max(1.0, y_norm) / w_norm;
+  spin_accel_saved_ = ws_.spin_accel;
+  for (int side = 0; side < 2; ++side) {
+    const double sign = side == 0 ? 1.0 : -1.0;
+    for (int d = 0; d < n; ++d) {
+      q_[d] = y[d] + sign * h * w[d];
+      v_[d] = y[n + d] + sign * h * w[n + d];
+    }
+    ws_.spin_accel = spin_accel_saved_;
+    evaluate_forces(m_, t, q_, v_, committed, 0.0, ws_, side == 0 ? f0_ : f_);
+  }
+  ws_.spin_accel = spin_accel_saved_;
+  bool finite = true;
+  for (int d = 0; d < n; ++d) {
+    wdot[n + d] = (f0_[d] - f_[d]) * m_.inv_inertia[d] / (2.0 * h);
+    finite = finite && std::isfinite(wdot[n + d]);
+  }
+  return finite;
 }
 
 void FirstOrderSystem::roots(double /*t*/, const double* y, double* g) const {

@@ -70,6 +70,15 @@ class FirstOrderSystem {
   const Eigen::MatrixXd& linear_block_a() const { return lin_a_; }
   const Eigen::MatrixXd& linear_block_b() const { return lin_b_; }
 
+  // The variational (tangent) equations: w' = J(t, y) w, i.e. [w_q; w_v]' = [w_v; da/dq w_q +
+  // da/dv w_v], at (t, y) whose y' is ydot. Without a nonlinear interaction J is the constant
+  // linear part (exact); otherwise the force rows are a central difference of the force
+  // evaluation along w, (a(y + h w) - a(y - h w)) / 2h, h w of cbrt(machine epsilon) of the
+  // state's scale (typical_q, typical_v): two evaluations, error ~1e-11 relative on a smooth
+  // force (exact on a piecewise-linear one except within h of a kink). Allocates nothing.
+  bool tangent_rhs(double t, const double* y, const double* ydot, const double* w,
+                   double* wdot);
+
   // Root functions: per contact pair, gap minus centre distance [m] (> 0 open).
   int num_roots() const { return static_cast<int>(m_.contacts.size()); }
   void roots(double t, const double* y, double* g) const;
@@ -105,6 +114,11 @@ struct StiffOptions {
   double h_init = 0.0;             // [s] first step (0: the solver's estimate)
   int max_order = 5;               // BDF order cap
   bool analytic_jacobian = true;   // FirstOrderSystem::jacobian; false: the solver's own DQ
+  // The tangent vector of StiffSolver::reset_tangent (empty: no tangent): its absolute
+  // tolerance per component (in the units of y) and its relative tolerance; the tangent is part
+  // of the error test (its steps are the state's).
+  std::vector<double> tangent_atol;
+  double tangent_rtol = 0.0;
 };
 
 enum class StiffStepStatus { ok, root, failure };
@@ -123,6 +137,13 @@ class StiffSolver {
   virtual std::int64_t steps() const = 0;  // internal steps taken since construction
   virtual std::int64_t jacobian_updates() const = 0;
   virtual std::string last_error() const = 0;
+  // One tangent vector w integrated with the state by the same steps (forward sensitivity of
+  // the variational equations FirstOrderSystem::tangent_rhs), for Lyapunov exponents. Call
+  // after every reset(): w restarts at w0 (the caller renormalises there). False when the
+  // solver has no tangent (StiffOptions::tangent_atol empty, or not implemented).
+  virtual bool reset_tangent(const double* /*w0*/) { return false; }
+  // w at the end of the last step (or at the located root).
+  virtual bool tangent(double* /*w*/) { return false; }
 };
 
 using StiffSolverFactory = std::unique_ptr<StiffSolver> (*)(FirstOrderSystem& system,
