@@ -33,22 +33,23 @@
 
 FROM debian:bookworm AS build
 ARG DEBIAN_FRONTEND=noninteractive
-# SUNDIALS: the server links only libsundials_cvode (stiff/CMakeLists.txt), but Debian's
+# SUNDIALS: the server links only libsundials_cvodes (stiff/CMakeLists.txt: CVODE plus forward
+# sensitivity, for bdf's Lyapunov exponent), but Debian's
 # libsundials-dev depends on every SUNDIALS module and their MPI, PETSc, hypre and Fortran
 # development packages (about 500 packages, most of this stage's download). The stage installs
-# the CVODE runtime library and unpacks only the headers and the linker symlink of
+# the CVODES runtime library and unpacks only the headers and the linker symlink of
 # libsundials-dev (the same source version; the headers need no MPI: sundials_config.h is
 # self-contained), so the build is identical and the stage several minutes cheaper.
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
       build-essential cmake ninja-build pkg-config \
       libeigen3-dev libboost1.81-dev nlohmann-json3-dev libhdf5-dev libsqlite3-dev zlib1g-dev \
-      libsundials-cvode6 libhiredis-dev nodejs npm ccache \
+      libsundials-cvodes6 libhiredis-dev nodejs npm ccache \
  && cd /tmp && apt-get download libsundials-dev \
  && dpkg-deb -x libsundials-dev_*.deb /tmp/sundials \
  && cp -a /tmp/sundials/usr/include/. /usr/include/ \
  && multiarch=$(dpkg-architecture -qDEB_HOST_MULTIARCH) \
- && cp -a /tmp/sundials/usr/lib/$multiarch/libsundials_cvode.so /usr/lib/$multiarch/ \
+ && cp -a /tmp/sundials/usr/lib/$multiarch/libsundials_cvodes.so /usr/lib/$multiarch/ \
  && rm -rf /tmp/sundials /tmp/libsundials-dev_*.deb /var/lib/apt/lists/*
 WORKDIR /src
 COPY . .
@@ -70,7 +71,7 @@ FROM debian:bookworm-slim AS runtime
 ARG DEBIAN_FRONTEND=noninteractive
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
-      libhdf5-103-1 libhdf5-cpp-103-1 libhdf5-hl-100 libsqlite3-0 libsundials-cvode6 libhiredis0.14 libstdc++6 zlib1g \
+      libhdf5-103-1 libhdf5-cpp-103-1 libhdf5-hl-100 libsqlite3-0 libsundials-cvodes6 libhiredis0.14 libstdc++6 zlib1g \
  && rm -rf /var/lib/apt/lists/*
 RUN groupadd --system --gid 10001 rotordem \
  && useradd --system --uid 10001 --gid rotordem --home-dir /data --no-create-home \

@@ -11,7 +11,7 @@ packages=(
   libhdf5-dev            # api: HDF5 C++ API
   libsqlite3-dev         # server: job records
   zlib1g-dev             # server: gzip Content-Encoding
-  libsundials-dev        # stiff/: implicit BDF integration (SUNDIALS CVODE 6.4)
+  libsundials-dev        # stiff/: implicit BDF integration and its tangent (SUNDIALS CVODES 6.4)
   libgtest-dev googletest
   python3 python3-numpy python3-h5py python3-matplotlib python3-jsonschema  # tests, plots
   curl                   # examples and server tests

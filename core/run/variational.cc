@@ -165,9 +165,13 @@ void VariationalAdvancer::saltation(double t, Eigen::VectorXd& w) {
 }
 
 double VariationalAdvancer::advance(State& s, Eigen::VectorXd& w) {
+  return advance_for(s, w, period_);
+}
+
+double VariationalAdvancer::advance_for(State& s, Eigen::VectorXd& w, double duration) {
   constexpr double kFailed = std::numeric_limits<double>::quiet_NaN();
   if (!available_) return kFailed;
-  const double t0 = s.t, t_end = t0 + period_;
+  const double t0 = s.t, t_end = t0 + duration;
   const double t_tol = detail::kLandingTolerance * detail::kAdaptiveMinStepFraction * period_;
   if (s.contacts.size() != m_.contacts.size()) s.contacts.assign(m_.contacts.size(), {});
   s.v_half.resize(0);
@@ -199,7 +203,7 @@ double VariationalAdvancer::advance(State& s, Eigen::VectorXd& w) {
     commit_histories(s, t - t_prev);
     if (st == StiffStepStatus::root) {
       ++roots_;
-      saltation(t, w);
+      if (saltation_on_) saltation(t, w);
       const double nw = norm(w);
       if (!(nw > 0.0) || !std::isfinite(nw)) return kFailed;
       log_growth += std::log(nw);

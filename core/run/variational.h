@@ -64,8 +64,13 @@ class VariationalAdvancer {
   // One revolution of s and w (w normalised on return); the interval's ln(|w_end| / |w_start|),
   // NaN when the solver failed (error() says why).
   double advance(State& s, Eigen::VectorXd& w);
+  // The same over `duration` [s] instead of a revolution.
+  double advance_for(State& s, Eigen::VectorXd& w, double duration);
   // The norm of w: sqrt(sum over translational DOFs of (w_q / L)^2 + (w_v / (L omega))^2).
   double norm(const Eigen::Ref<const Eigen::VectorXd>& w) const;
+
+  // The saltation jump at roots (on by default; off only to measure what it changes).
+  void set_saltation(bool on) { saltation_on_ = on; }
 
   std::int64_t roots() const { return roots_; }               // onsets and separations
   std::int64_t grazing_onsets() const { return grazing_; }    // saltation skipped
@@ -87,6 +92,7 @@ class VariationalAdvancer {
   std::vector<double> y_, yp_, f0_, far_, fm_, fp_, g_, gp_, grad_;  // scratch, sized once
   std::int64_t roots_ = 0, grazing_ = 0;
   double max_saltation_ = 0.0;
+  bool saltation_on_ = true;
   std::string error_;
 };
 

@@ -10,12 +10,19 @@
 //     contact damping): at Omega/omega_n = 1.20, the period-1 orbit with one rub per
 //     revolution where bdf's two trajectories gave +0.038 against RK4's -0.079, and at the
 //     chaotic 1.05: bdf's exponent has RK4 1600's sign and agrees with it within 3 combined
-//     standard errors plus 0.01 per revolution.
+//     standard errors plus 0.01 per revolution;
+//   - the same rotor with contact damping (restitution 0.8: the linear dashpot's C dS/dt jumps
+//     at every onset and separation), period-1 at 1.20: the exponent with the saltation jump
+//     at the roots equals ln max|mu| of the one-revolution map's Jacobian by central differences
+//     of bdf at 1e-12 (each trajectory locating its own roots: the flow's true derivative),
+//     and without the saltation it does not (measured: -0.4709 with, -0.4039 without, the map
+//     -0.4709; RK4 1600's two trajectories, which do not locate onsets, -0.397).
 #include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 #include "core/run/integrators/implicit.h"
@@ -41,6 +48,12 @@ constexpr double kLinearRelative = 1e-3;
 // revolution on the period-1 orbit).
 constexpr double kStandardErrors = 3.0;
 constexpr double kMapDifference = 0.01;
+
+// The saltation case: the variational exponent against the map's Jacobian (both converge on a
+// period-1 orbit whose leading multiplier is real: block spread ~1e-6), and the shift that
+// omitting the saltation causes (measured 0.067 per revolution) against the agreement bound.
+constexpr double kFloquetAgreement = 2e-3;
+constexpr double kSaltationShift = 0.03;
 
 class Registered : public ::testing::Test {
  protected:
@@ -117,6 +130,86 @@ TEST_F(Registered, RubJeffcottSignAndValueOfRk4) {
         << "at " << ratios[i];
   }
   EXPECT_LT(rk4[0].classification.period, 2);  // the period-1 orbit (RK4's regime)
+}
+
+// ln max|mu| of the one-revolution map at `s` (a state on a period-1 orbit): central
+// differences of bdf at 1e-12 along each coordinate, 1e-5 of the norm's scales.
+double log_max_multiplier(const Model& m, const State& s, double omega) {
+  using rub_jeffcott::kDelta;
+  RevolutionAdvancer map(m, IntegratorKind::bdf, 0, omega, 1e-12);
+  const int n = m.num_dof;
+  constexpr double kStep = 1e-5;
+  Eigen::MatrixXd jac(2 * n, 2 * n);
+  for (int c = 0; c < 2 * n; ++c) {
+    const double scale = c < n ? kDelta : kDelta * omega;
+    State plus = s, minus = s;
+    (c < n ? plus.q[c] : plus.v[c - n]) += kStep * scale;
+    (c < n ? minus.q[c] : minus.v[c - n]) -= kStep * scale;
+    EXPECT_TRUE(map.advance(plus) && map.advance(minus));
+    for (int r = 0; r < 2 * n; ++r) {
+      const double dr = r < n ? plus.q[r] - minus.q[r] : plus.v[r - n] - minus.v[r - n];
+      jac(r, c) = dr / (2.0 * kStep * (r < n ? kDelta : kDelta * omega));
+    }
+  }
+  return std::log(jac.eigenvalues().cwiseAbs().maxCoeff());
+}
+
+TEST_F(Registered, ContactDampingNeedsTheSaltation) {
+  using namespace rub_jeffcott;
+  Scene sc = scene(false);
+  sc.contacts[0].law.restitution = 0.8;
+  const auto model = compile_or_throw(sc);
+  const double omega = 1.20 * kOmegaN;
+  const auto bdf = sweep_with(model, "rub_damped", IntegratorKind::bdf, 0, {rad_s_to_rpm(omega)});
+  ASSERT_EQ(bdf[0].run.status, RunStatus::completed) << bdf[0].run.divergence.reason;
+  ASSERT_EQ(bdf[0].classification.regime, "period-1") << bdf[0].classification.reason;
+  const analysis::LyapunovResult with = lyapunov_exponent(*model, bdf[0].run, omega, kDelta, 1e-6);
+  ASSERT_EQ(with.status, analysis::Status::ok) << with.reason;
+  // The same exponent without the jump (the advancer sweep.cc uses, saltation off).
+  VariationalAdvancer tangent(*model, omega, kDelta, 1e-9, 1e-8);
+  ASSERT_TRUE(tangent.available()) << tangent.error();
+  tangent.set_saltation(false);
+  State s = bdf[0].run.final_state;
+  Eigen::VectorXd w = tangent.initial_tangent();
+  analysis::LyapunovOptions opt;
+  opt.num_transient = 50;
+  opt.num_intervals = with.num_intervals;
+  const analysis::LyapunovResult without =
+      analysis::largest_lyapunov_tangent([&] { return tangent.advance(s, w); }, opt);
+  ASSERT_EQ(without.status, analysis::Status::ok) << without.reason;
+  const double floquet = log_max_multiplier(*model, bdf[0].run.final_state, omega);
+  std::printf("damped rub Jeffcott (restitution 0.8) Omega/omega_n 1.20: variational %.5f +- %.2g "
+              "with the saltation, %.5f without (%ld roots); the map's ln max|mu| %.5f per rev\n",
+              with.exponent, with.standard_error, without.exponent,
+              static_cast<long>(tangent.roots()), floquet);
+  EXPECT_NEAR(with.exponent, floquet, kFloquetAgreement);
+  EXPECT_GT(std::fabs(without.exponent - floquet), kSaltationShift);
+}
+
+TEST_F(Registered, ContinuousContactAgreesWithTheMap) {
+  // No contact damping: the field is continuous at the onsets, the saltation vanishes.
+  using namespace rub_jeffcott;
+  const auto model = compile_or_throw(scene(false));
+  const double omega = 1.20 * kOmegaN;
+  const auto bdf = sweep_with(model, "rub_map", IntegratorKind::bdf, 0, {rad_s_to_rpm(omega)});
+  ASSERT_EQ(bdf[0].run.status, RunStatus::completed) << bdf[0].run.divergence.reason;
+  VariationalAdvancer tangent(*model, omega, kDelta, 1e-9, 1e-8);
+  State s = bdf[0].run.final_state;
+  Eigen::VectorXd w = tangent.initial_tangent();
+  analysis::LyapunovOptions opt;
+  opt.num_transient = 50;
+  opt.num_intervals = 300;
+  const analysis::LyapunovResult lle =
+      analysis::largest_lyapunov_tangent([&] { return tangent.advance(s, w); }, opt);
+  ASSERT_EQ(lle.status, analysis::Status::ok) << lle.reason;
+  const double floquet = log_max_multiplier(*model, bdf[0].run.final_state, omega);
+  std::printf("rub Jeffcott Omega/omega_n 1.20: variational %.5f +- %.2g (largest saltation "
+              "%.2g of |w| over %ld roots), the map's ln max|mu| %.5f per rev\n",
+              lle.exponent, lle.standard_error, tangent.max_saltation(),
+              static_cast<long>(tangent.roots()), floquet);
+  EXPECT_LT(tangent.max_saltation(), 1e-6);
+  // A complex leading pair: the per-revolution growth oscillates; 3 standard errors.
+  EXPECT_NEAR(lle.exponent, floquet, kStandardErrors * lle.standard_error + kFloquetAgreement);
 }
 
 }  // namespace

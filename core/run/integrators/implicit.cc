@@ -43,7 +43,10 @@ FirstOrderSystem::FirstOrderSystem(const Model& m, Workspace& ws)
       lin_b_(Eigen::MatrixXd::Zero(m.num_dof, m.num_dof)),
       blk_a_(m.num_dof, m.num_dof),
       blk_b_(m.num_dof, m.num_dof),
-      spin_accel_saved_(ws.spin_accel) {
+      spin_accel_saved_(ws.spin_accel),
+      y_side_(2 * m.num_dof),
+      g_base_(m.contacts.size()),
+      g_side_(m.contacts.size()) {
   committed.assign(m.contacts.size(), {});
   const int n = m.num_dof;
   // ---- the constant part: forces of the linear interactions (core/forces/support.h,
@@ -262,21 +265,44 @@ bool FirstOrderSystem::tangent_rhs(double t, const double* y, const double* ydot
     for (int d = 0; d < n; ++d) wdot[n + d] = 0.0;
     return std::isfinite(w_norm);
   }
-  const double h = kCentralIncrement * std::max(1.0, y_norm) / w_norm;
+  // Both points on y's side of every contact's switching surface (the gap's root): a difference
+  // across it would add the force's jump there (a contact dashpot's C dS/dt) as a smeared delta
+  // that the solver integrates in part. A point across it: a one-sided difference from y on its
+  // own side instead (the jump itself is the saltation of core/run/variational.h).
+  double h = kCentralIncrement * std::max(1.0, y_norm) / w_norm;
+  int direction = 0;  // 0 central, +1 forward, -1 backward
+  if (num_roots() > 0) {
+    roots(t, y, g_base_.data());
+    auto same_side = [&](double sign) {
+      for (int i = 0; i < 2 * n; ++i) y_side_[i] = y[i] + sign * h * w[i];
+      roots(t, y_side_.data(), g_side_.data());
+      for (std::size_t c = 0; c < g_base_.size(); ++c) {
+        if ((g_base_[c] < 0.0) != (g_side_[c] < 0.0)) return false;  // g < 0: in contact
+      }
+      return true;
+    };
+    const bool plus = same_side(1.0), minus = same_side(-1.0);
+    if (plus != minus) {
+      direction = plus ? 1 : -1;
+      h = kFdIncrement * std::max(1.0, y_norm) / w_norm;
+    }
+  }
   spin_accel_saved_ = ws_.spin_accel;
-  for (int side = 0; side < 2; ++side) {
-    const double sign = side == 0 ? 1.0 : -1.0;
+  auto evaluate_at = [&](double offset, Eigen::VectorXd& out) {
     for (int d = 0; d < n; ++d) {
-      q_[d] = y[d] + sign * h * w[d];
-      v_[d] = y[n + d] + sign * h * w[n + d];
+      q_[d] = y[d] + offset * w[d];
+      v_[d] = y[n + d] + offset * w[n + d];
     }
     ws_.spin_accel = spin_accel_saved_;
-    evaluate_forces(m_, t, q_, v_, committed, 0.0, ws_, side == 0 ? f0_ : f_);
-  }
+    evaluate_forces(m_, t, q_, v_, committed, 0.0, ws_, out);
+  };
+  const double hi = direction >= 0 ? h : 0.0, lo = direction <= 0 ? -h : 0.0;
+  evaluate_at(hi, f0_);
+  evaluate_at(lo, f_);
   ws_.spin_accel = spin_accel_saved_;
   bool finite = true;
   for (int d = 0; d < n; ++d) {
-    wdot[n + d] = (f0_[d] - f_[d]) * m_.inv_inertia[d] / (2.0 * h);
+    wdot[n + d] = (f0_[d] - f_[d]) * m_.inv_inertia[d] / (hi - lo);
     finite = finite && std::isfinite(wdot[n + d]);
   }
   return finite;

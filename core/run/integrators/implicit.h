@@ -75,7 +75,10 @@ class FirstOrderSystem {
   // linear part (exact); otherwise the force rows are a central difference of the force
   // evaluation along w, (a(y + h w) - a(y - h w)) / 2h, h w of cbrt(machine epsilon) of the
   // state's scale (typical_q, typical_v): two evaluations, error ~1e-11 relative on a smooth
-  // force (exact on a piecewise-linear one except within h of a kink). Allocates nothing.
+  // force, exact on a piecewise-linear one. Never across a contact's switching surface (the
+  // root of its gap): when y + h w or y - h w lies across it, a one-sided difference (h of
+  // sqrt(machine epsilon)) on y's side, so that a force that jumps there (contact damping)
+  // adds no smeared jump to w (the caller applies the exact saltation). Allocates nothing.
   bool tangent_rhs(double t, const double* y, const double* ydot, const double* w,
                    double* wdot);
 
@@ -98,6 +101,7 @@ class FirstOrderSystem {
   Eigen::MatrixXd lin_a_, lin_b_;  // the linear interactions' part of da/dq, da/dv (constant)
   Eigen::MatrixXd blk_a_, blk_b_;  // scratch of jacobian()
   std::vector<double> spin_accel_saved_;  // the workspace's, restored around each evaluation
+  std::vector<double> y_side_, g_base_, g_side_;  // scratch of tangent_rhs (the gaps' sides)
   bool column_touches(int column, int row) const { return touches_[column][row] != 0; }
 
   std::vector<int> group_of_dof_;  // colour of each DOF's column (-1: linear only, no FD)
