@@ -68,12 +68,12 @@ TEST(RubJeffcottGravity, AutomaticGetsTheRegimeRk4AgreesOn) {
   }
   EXPECT_GE(agreed, 10);  // RK4's two step sizes agree almost everywhere
 
-  // Lyapunov exponents with bdf: where the sweep computed one for both methods (regimes that
-  // are not a clean period-1/2), the same sign class as RK4 1600's; on the stiff rubbing
-  // period-2 orbit at 1.00, computed here (the sweep skips clean low periods), negative and
-  // within 0.01/rev + 50 % of RK4's (measured: bdf -0.183, RK4 -0.261 per revolution). Not
-  // asserted, printed: the period-1 orbit in permanent contact at 1.20, where bdf's two
-  // trajectories give +0.038 against RK4's -0.079 (a known failure, tests/bench/README.md).
+  // Lyapunov exponents with bdf (the variational equations, core/run/variational.h): where the
+  // sweep computed one for both methods (regimes that are not a clean period-1/2), the same
+  // sign class as RK4 1600's; on the stiff rubbing period-2 orbit at 1.00 and the period-1 orbit
+  // with one rub per revolution at 1.20, computed here (the sweep skips clean low periods),
+  // negative and within 0.01/rev + 50 % of RK4's (bdf's former two trajectories gave +0.038
+  // at 1.20 against RK4's -0.079; tests/stiff/lyapunov_variational_test.cc checks it closer).
   for (std::size_t i = 0; i < speeds.size(); ++i) {
     const auto& lb = automatic[i].classification.evidence.lle;
     const auto& lr = fine[i].classification.evidence.lle;
@@ -87,7 +87,6 @@ TEST(RubJeffcottGravity, AutomaticGetsTheRegimeRk4AgreesOn) {
   }
   stiff::register_cvode();
   for (const double ratio : {1.00, 1.20}) {
-    const bool asserted = ratio < 1.1;
     const std::size_t i = static_cast<std::size_t>(std::lround((ratio - 0.70) / 0.05));
     ASSERT_EQ(automatic[i].run.integrator, IntegratorKind::bdf);
     const double omega = ratio * kOmegaN;
@@ -96,7 +95,6 @@ TEST(RubJeffcottGravity, AutomaticGetsTheRegimeRk4AgreesOn) {
     const analysis::LyapunovResult lr = lyapunov_exponent(*model, fine[i].run, omega, kDelta, 1e-6);
     std::printf("Omega/omega_n %.2f (%s): LLE bdf %.5f, rk4 1600 %.5f per revolution\n", ratio,
                 automatic[i].classification.regime.c_str(), lb.exponent, lr.exponent);
-    if (!asserted) continue;
     EXPECT_LT(lb.exponent, 0.0) << "at " << ratio;
     EXPECT_NEAR(lb.exponent, lr.exponent, 0.01 + 0.5 * std::fabs(lr.exponent)) << "at " << ratio;
   }
