@@ -1,4 +1,4 @@
-// rotordem_stiff: the implicit integrator behind `integrator: bdf`, SUNDIALS CVODE.
+// rotordem_stiff: the implicit integrator behind `integrator: bdf`, SUNDIALS CVODE(S).
 //
 // Why a library and why this one: a stiff solver (variable-order BDF, Newton iterations with a
 // reused Jacobian, error control, dense output, root finding) is a well-studied piece of
@@ -16,6 +16,12 @@
 // 2n x 2n; on turbine_generator.json, n = 159, this took bdf from 46 s to ~2-3 s per revolution),
 // absolute tolerances per component (rtol 0), the run's stop times, the contact gaps as root
 // functions. Every CVODE object is created at setup; a step allocates nothing.
+//
+// The library is CVODES (CVODE plus forward sensitivity, the same BDF code): with
+// StiffOptions::tangent_atol set, reset_tangent()/tangent() integrate one tangent vector
+// w' = J(t, y) w (FirstOrderSystem::tangent_rhs as the sensitivity right-hand side, no
+// parameters; staggered corrector with the state's Newton matrix; w in the error test), the
+// variational equations of bdf's Lyapunov exponent (core/run/variational.h).
 #pragma once
 
 #include <memory>
@@ -28,7 +34,7 @@ namespace rotordem::stiff {
 std::unique_ptr<core::StiffSolver> make_cvode_solver(core::FirstOrderSystem& system,
                                                      const core::StiffOptions& options);
 
-// Registers make_cvode_solver as the core's stiff solver ("SUNDIALS CVODE <version>").
+// Registers make_cvode_solver as the core's stiff solver ("SUNDIALS CVODES <version>").
 void register_cvode();
 
 }  // namespace rotordem::stiff

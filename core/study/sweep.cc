@@ -352,11 +352,42 @@ std::optional<analysis::LyapunovResult> variational_lyapunov(const Model& m, con
   return res;
 }
 
+// Which runs get the variational exponent: bdf (its step sequence cannot be replayed), and
+// dopri5 unless a contact with a tangential spring touched in the recorded window (its history
+// is not part of the tangent; a bearing's metal contact that never closes does not count). dopri5's replayed steps give the exponent of its discrete map, and on a stiff scene
+// its step sits at the stability bound of the fast modes, where the map's multiplier along them
+// is ~1 instead of the flow's exp(lambda T) ~ 0: the heavy-journal rotor at 100 Hz (period-1,
+// ln max|mu| = -0.154 per revolution by central differences of bdf's map at 1e-12) gave +0.037
+// with replayed dopri5 steps, -0.155 from the variational equations. A state on dopri5's
+// attractor is a state on the flow's (within its tolerance), and the exponent is the flow's.
+bool uses_variational_lyapunov(const Model& m, const RunResult& run) {
+  if (m.drive.run_up_duration > 0.0) return false;
+  auto touched = [&](const ContactPair& c) {
+    if (!c.tangential_spring) return false;
+    for (const RubStats& r : run.rub) {
+      if (r.name == c.name) return r.impacts > 0 || r.contact_time_fraction > 0.0;
+    }
+    return true;  // no statistics: assume it did
+  };
+  switch (run.integrator) {
+    case IntegratorKind::bdf:
+      return true;
+    case IntegratorKind::dopri5:
+      return std::none_of(m.contacts.begin(), m.contacts.end(), touched);
+    case IntegratorKind::automatic:
+    case IntegratorKind::central_difference:
+    case IntegratorKind::leapfrog:
+    case IntegratorKind::rk4:
+      return false;
+  }
+  return false;
+}
+
 }  // namespace
 
-// Largest Lyapunov exponent per revolution. bdf: from the variational equations solved by the
-// stiff solver with the state (variational_lyapunov; the two trajectories below only when the
-// registered solver has no tangent). A fixed-step RK4 run at constant speed that kept its
+// Largest Lyapunov exponent per revolution. bdf, and dopri5 without tangential springs: from
+// the variational equations solved by the stiff solver with the state (variational_lyapunov;
+// the two trajectories below only when no solver with a tangent is registered). A fixed-step RK4 run at constant speed that kept its
 // window's section states (OutputRequest::section_states) is itself the reference: only the
 // perturbed trajectory is integrated, from the window's first section, one revolution per
 // interval against the stored sections (the same discrete map: the same step on the same grid).
@@ -365,7 +396,7 @@ std::optional<analysis::LyapunovResult> variational_lyapunov(const Model& m, con
 analysis::LyapunovResult lyapunov_exponent(const Model& m, const RunResult& run, double omega,
                                            double length, double tolerance) {
   const IntegratorKind kind = run.integrator;
-  if (kind == IntegratorKind::bdf && !(m.drive.run_up_duration > 0.0)) {
+  if (uses_variational_lyapunov(m, run)) {
     if (auto v = variational_lyapunov(m, run, omega, length, tolerance)) return *std::move(v);
   }
   const std::vector<State>& window = run.section_states;

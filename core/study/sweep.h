@@ -77,7 +77,11 @@ JobCost estimate_cost(const JobDesc& job, const Model& model);
 // classifier input; Benettin, kLyapunovSeparation = 1e-9 of `length` [m], the observed element's
 // length scale). A constant-speed RK4 run that kept its window's section states
 // (OutputRequest::section_states) is the reference trajectory and only the perturbed one is
-// integrated; otherwise both are, from the run's final state. `tolerance`: dopri5's.
+// integrated; otherwise both are, from the run's final state. A bdf run, and a dopri5 run
+// without tangential contact springs, when a stiff solver with a tangent is registered: the
+// variational equations instead (core/run/variational.h: a tangent integrated by the stiff solver with the
+// state, the saltation jump at contact roots), the same norm and statistics. `tolerance`:
+// dopri5's (bdf: the state's, 1e-3 of it locally as in the run).
 analysis::LyapunovResult lyapunov_exponent(const Model& m, const RunResult& run, double omega,
                                            double length, double tolerance);
 

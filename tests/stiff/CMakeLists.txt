@@ -21,7 +21,10 @@ target_link_libraries(adaptive_period_tests PRIVATE rotordem_stiff rotordem_core
 gtest_discover_tests(adaptive_period_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS validation)
 
 # The Lyapunov exponent of bdf from the variational equations (CVODES forward sensitivity):
-# a linear Jeffcott against its closed form, the rub Jeffcott with gravity against RK4 1600.
+# a linear Jeffcott against its closed form, the rub Jeffcott with gravity against RK4 1600 and
+# the map's multipliers (with and without contact damping), dopri5 on the heavy-journal rotor.
 add_executable(lyapunov_variational_tests lyapunov_variational_test.cc)
-target_link_libraries(lyapunov_variational_tests PRIVATE rotordem_stiff rotordem_core rotordem_test_scenes GTest::gtest_main rotordem_warnings)
+target_link_libraries(lyapunov_variational_tests PRIVATE rotordem_stiff rotordem_api rotordem_core rotordem_test_scenes GTest::gtest_main rotordem_warnings)
+target_compile_definitions(lyapunov_variational_tests PRIVATE
+  ROTORDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(lyapunov_variational_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS validation)

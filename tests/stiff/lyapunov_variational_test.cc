@@ -19,12 +19,17 @@
 //     -0.4709; RK4 1600's two trajectories, which do not locate onsets, -0.397).
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <numbers>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
+#include "api/scene_json.h"
+#include "core/run/integrators/dopri5.h"
 #include "core/run/integrators/implicit.h"
 #include "core/run/simulate.h"
 #include "core/run/variational.h"
@@ -133,9 +138,10 @@ TEST_F(Registered, RubJeffcottSignAndValueOfRk4) {
 }
 
 // ln max|mu| of the one-revolution map at `s` (a state on a period-1 orbit): central
-// differences of bdf at 1e-12 along each coordinate, 1e-5 of the norm's scales.
-double log_max_multiplier(const Model& m, const State& s, double omega) {
-  using rub_jeffcott::kDelta;
+// differences of bdf at 1e-12 along each coordinate, 1e-5 of the norm's scales (kDelta for
+// positions, kDelta omega for velocities).
+double log_max_multiplier(const Model& m, const State& s, double omega,
+                          double kDelta = rub_jeffcott::kDelta) {
   RevolutionAdvancer map(m, IntegratorKind::bdf, 0, omega, 1e-12);
   const int n = m.num_dof;
   constexpr double kStep = 1e-5;
@@ -184,6 +190,40 @@ TEST_F(Registered, ContactDampingNeedsTheSaltation) {
               static_cast<long>(tangent.roots()), floquet);
   EXPECT_NEAR(with.exponent, floquet, kFloquetAgreement);
   EXPECT_GT(std::fabs(without.exponent - floquet), kSaltationShift);
+}
+
+TEST_F(Registered, Dopri5OnAStiffRotorGetsTheFlowsExponent) {
+  // The heavy-journal rotor of tests/bench (film eigenvalue ~ -1.2e6 1/s) at 100 Hz, period-1:
+  // dopri5's replayed steps gave +0.037 per revolution (its discrete map's multiplier along the
+  // stability-limited film modes is ~1); the exponent of a dopri5 run is now the variational
+  // one, which must match ln max|mu| of bdf's map.
+  const std::string path =
+      std::string(ROTORDEM_SOURCE_DIR) + "/tests/bench/scenes/heavy_journal_rotor.json";
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  const auto loaded = api::load_scene_text(text.str());
+  ASSERT_TRUE(loaded.ok()) << path;
+  const Model& m = *loaded.model;
+  const double hz = 100.0, omega = 2.0 * std::numbers::pi * hz;
+  JobDesc job;
+  job.sweep.speeds_rpm = {60.0 * hz};
+  job.run.revolutions = 128;
+  job.run.discard_revolutions = 300;
+  job.numerics.integrator = IntegratorKind::dopri5;
+  job.analysis.element = "disk";
+  const auto dopri = run_sweep(job, loaded.model, 1).speeds;
+  ASSERT_EQ(dopri[0].run.status, RunStatus::completed) << dopri[0].run.divergence.reason;
+  ASSERT_EQ(dopri[0].classification.regime, "period-1") << dopri[0].classification.reason;
+  const double length = error_length_scale(m);
+  const analysis::LyapunovResult lle = lyapunov_exponent(m, dopri[0].run, omega, length, 1e-6);
+  ASSERT_EQ(lle.status, analysis::Status::ok) << lle.reason;
+  const double floquet = log_max_multiplier(m, dopri[0].run.final_state, omega, length);
+  std::printf("heavy-journal rotor 100 Hz (dopri5 run, %d steps/rev): exponent %.5f +- %.2g, "
+              "the map's ln max|mu| %.5f per rev\n",
+              dopri[0].run.steps_per_revolution, lle.exponent, lle.standard_error, floquet);
+  EXPECT_LT(lle.exponent, 0.0);
+  EXPECT_NEAR(lle.exponent, floquet, kStandardErrors * lle.standard_error + kFloquetAgreement);
 }
 
 TEST_F(Registered, ContinuousContactAgreesWithTheMap) {

@@ -11,6 +11,8 @@
 //     share one evaluation),
 //   - the root functions that locate contact onsets and separations (the gap of every
 //     contact pair, FirstOrderSystem::roots),
+//   - the variational equations w' = J w (FirstOrderSystem::tangent_rhs), which a solver that
+//     can integrates with the state (StiffSolver::reset_tangent: bdf's Lyapunov exponent),
 //   - the run loop (core/run/implicit_step.cc, run_implicit_steps): sections and orbit samples
 //     come from the solver's dense output (the interpolating polynomial of its last step), so the
 //     Poincare map is sampled at exact times; rub statistics from accepted steps only, with
@@ -156,7 +158,7 @@ using StiffSolverFactory = std::unique_ptr<StiffSolver> (*)(FirstOrderSystem& sy
 // Registered once at program start (not thread-safe against concurrent runs).
 void set_stiff_solver_factory(StiffSolverFactory factory, const char* name);
 StiffSolverFactory stiff_solver_factory();
-// "SUNDIALS CVODE 6.4.1" or "" when none is registered.
+// "SUNDIALS CVODES 6.4.1" or "" when none is registered.
 const std::string& stiff_solver_name();
 
 }  // namespace rotordem::core
