@@ -130,7 +130,8 @@ class CvodeSolver final : public core::StiffSolver {
   // CVODES forward sensitivity with one direction and a user right-hand side (no parameters):
   // the tangent's equation is linear, w' = J(t, y) w, with the state's steps; staggered
   // corrector (the state's Newton iteration converges first, then the tangent's with the same
-  // Newton matrix), the tangent in the error test.
+  // Newton matrix), the tangent in the error test only with
+  // StiffOptions::tangent_error_test (off: it rides on the state's steps).
   bool reset_tangent(const double* w0) override {
     if (!ok_ || !initialised_ || w_ == nullptr) return false;
     std::copy(w0, w0 + n_, N_VGetArrayPointer(w_));
@@ -138,7 +139,9 @@ class CvodeSolver final : public core::StiffSolver {
     if (!tangent_initialised_) {
       flag = CVodeSensInit1(mem_, 1, CV_STAGGERED, &CvodeSolver::tangent_rhs, &w_);
       if (flag == CV_SUCCESS) flag = CVodeSensSVtolerances(mem_, opt_.tangent_rtol, &watol_);
-      if (flag == CV_SUCCESS) flag = CVodeSetSensErrCon(mem_, SUNTRUE);
+      if (flag == CV_SUCCESS) {
+        flag = CVodeSetSensErrCon(mem_, opt_.tangent_error_test ? SUNTRUE : SUNFALSE);
+      }
       tangent_initialised_ = flag == CV_SUCCESS;
     } else {
       flag = CVodeSensReInit(mem_, CV_STAGGERED, &w_);

@@ -20,8 +20,9 @@
 // The library is CVODES (CVODE plus forward sensitivity, the same BDF code): with
 // StiffOptions::tangent_atol set, reset_tangent()/tangent() integrate one tangent vector
 // w' = J(t, y) w (FirstOrderSystem::tangent_rhs as the sensitivity right-hand side, no
-// parameters; staggered corrector with the state's Newton matrix; w in the error test), the
-// variational equations of bdf's Lyapunov exponent (core/run/variational.h).
+// parameters; staggered corrector with the state's Newton matrix; w on the state's steps,
+// outside the error test by default), the variational equations of bdf's Lyapunov exponent
+// (core/run/variational.h).
 #pragma once
 
 #include <memory>

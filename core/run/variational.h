@@ -6,9 +6,9 @@
 // noise, far above the separation, is what it measures (the rub Jeffcott with gravity at
 // 1.20 omega_n: +0.038 per revolution for a stable period-1 orbit, RK4 -0.079). The tangent
 // vector w of y = [q; v] obeys w' = J(t, y) w (FirstOrderSystem::tangent_rhs) and is integrated
-// by the stiff solver together with the state, by the same steps and in its error test
-// (StiffSolver::reset_tangent: CVODES forward sensitivity with one direction): the
-// derivative of the discrete map, no separation, no noise of its own.
+// by the stiff solver together with the state, by the same steps (StiffSolver::reset_tangent:
+// CVODES forward sensitivity with one direction, its corrector at tangent_tolerance, outside the
+// error test: see StiffOptions::tangent_error_test): no separation, no noise of its own.
 //
 // Per revolution: the solver restarts at the state with w normalised (|w| = 1 in the norm
 // below), steps to t0 + T, and ln(|w(t0 + T)|) is the interval's log growth. At every contact

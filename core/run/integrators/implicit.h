@@ -121,10 +121,15 @@ struct StiffOptions {
   int max_order = 5;               // BDF order cap
   bool analytic_jacobian = true;   // FirstOrderSystem::jacobian; false: the solver's own DQ
   // The tangent vector of StiffSolver::reset_tangent (empty: no tangent): its absolute
-  // tolerance per component (in the units of y) and its relative tolerance; the tangent is part
-  // of the error test (its steps are the state's).
+  // tolerance per component (in the units of y) and its relative tolerance, used by the
+  // corrector and, with tangent_error_test, by the error test. Without it (the default) the
+  // tangent rides on the state's steps: on the rub Jeffcott with tangential springs at
+  // 0.90 omega_n its error test took 800 000 steps per revolution instead of the state's 4 400
+  // (the frozen spring history at the Coulomb cap makes J w switch branch every step), and the
+  // exponents of tests/stiff/lyapunov_variational_test.cc moved by < 4e-4 per revolution.
   std::vector<double> tangent_atol;
   double tangent_rtol = 0.0;
+  bool tangent_error_test = false;
 };
 
 enum class StiffStepStatus { ok, root, failure };
