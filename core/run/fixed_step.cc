@@ -36,6 +36,21 @@ constexpr double kPilotMargin = 1.1;
 constexpr double kPilotMinGrowth = 1.25;
 constexpr int kNumEarlyChecks = 2;
 constexpr std::int64_t kEarlyChecks[kNumEarlyChecks] = {2, 20};
+// The checks on the attractor run dt vs dt/2 over this many revolutions: the error of the map's
+// fixed point gathers the one-revolution error of every revolution before, contracted by the
+// multiplier mu (e / (1 - mu): 1.9x for mu = 0.5), so the largest difference after 1..4
+// revolutions is the estimate of the attractor's error the tolerance is held to.
+constexpr int kAttractorRevolutions = 4;
+// The map expands (chaotic motion, or a transient still leaving): the differences after
+// revolutions 3-4 exceed this many times those after 1-2 (a neutral map's grow linearly: 2x).
+// There is no pointwise attractor error then; the tolerance holds the one-revolution errors.
+constexpr double kExpansionFactor = 8.0;
+// A refinement that did not bring the estimate below this fraction of the previous one (an
+// order-p method should gain grow^p) has reached the round-off floor of the h vs h/2 check.
+constexpr double kRoundOffGain = 0.5;
+// After a refinement at the last check, the transient goes on for this many revolutions so the
+// window starts on the refined step's attractor (a 1e-7 shift decays by mu^20).
+constexpr std::int64_t kSettleRevolutions = 20;
 // A refinement makes the step at least this much smaller, for what was seen plus a margin
 // (eccentricity; a penetration is doubled).
 constexpr double kMinRefinement = 0.7;
@@ -44,6 +59,7 @@ constexpr double kRefineMargin = 0.02;
 // of the length scale (1e-3 of a clearance: the Poincare points are no longer trustworthy).
 constexpr double kUnderResolved = 1e-3;
 constexpr const char* kUnderResolvedWarning = "under-resolved:";
+constexpr const char* kToleranceNotMetWarning = "tolerance not met:";
 constexpr double kResolutionRevolutions = 4.0;
 // The safety factor on the stability limit when the request gives none.
 constexpr double kDefaultSafety = 0.5;
@@ -68,8 +84,9 @@ const char* refine_name(RefineReason r) {
 
 int method_order(IntegratorKind kind) { return integrator_traits(kind).order; }
 
-// Steps per revolution after an accuracy check found `err` (per step) above `tolerance`: the
-// method's order says how much finer, with a margin, at least kPilotMinGrowth; x2 if unstable.
+// Steps per revolution after an accuracy check found `err` (the revolution's, or the
+// attractor's) above `tolerance`: the method's order says how much finer, with a margin, at
+// least kPilotMinGrowth; x2 if unstable.
 int refined_steps(int spr, double err, double tolerance, IntegratorKind kind) {
   const double grow =
       std::isfinite(err)
@@ -80,13 +97,27 @@ int refined_steps(int spr, double err, double tolerance, IntegratorKind kind) {
 }
 
 // Resolution check of a fixed step (h vs h/2): `steps` steps of dt from `start`, and twice as
-// many of dt/2; returns the Richardson estimate of the position error of the dt run, max over
-// the translational DOFs, in units of L. +inf if a run fails (non-finite: the step is
-// unstable); NaN when `stop` says stop (cancelled or over the step budget).
-double step_halving_error(const Model& m, IntegratorKind kind, const DriveProfile& drive,
-                          double dt, int steps, const State& start, double length,
-                          StopCheck& stop) {
-  State end[2];
+// many of dt/2, compared at the ends of `segments` equal parts (revolutions) of the span. The
+// Richardson estimate of the position error of the dt run, max over the translational DOFs, in
+// units of L, after each part (`after`: size `segments`) and its max (`max`). +inf if a run fails
+// (non-finite: the step is unstable); NaN when `stop` says stop (cancelled or over the budget).
+struct HalvingError {
+  double max = 0.0;
+  std::vector<double> after;
+};
+
+HalvingError step_halving_error(const Model& m, IntegratorKind kind, const DriveProfile& drive,
+                                double dt, int steps, const State& start, double length,
+                                StopCheck& stop, int segments = 1) {
+  segments = std::max(1, std::min(segments, steps));
+  HalvingError out;
+  out.after.assign(static_cast<std::size_t>(segments), kInf);
+  const auto fail = [&out](double value) {
+    out.max = value;
+    std::fill(out.after.begin(), out.after.end(), value);
+    return out;
+  };
+  std::vector<Eigen::VectorXd> ends[2];
   for (int pass = 0; pass < 2; ++pass) {
     const int factor = 1 << pass;
     const double h = dt / factor;
@@ -96,26 +127,63 @@ double step_halving_error(const Model& m, IntegratorKind kind, const DriveProfil
     start_integration(m, kind, h, x, w, false);
     const double t0 = x.t;
     const std::int64_t k0 = x.step;
+    int next_end = 1;
     for (int i = 0; i < steps * factor; ++i) {
       if ((i + 1) % kPollSteps == 0) {
         stop.steps += static_cast<double>(kPollSteps);
-        if (stop.stop()) return std::numeric_limits<double>::quiet_NaN();
+        if (stop.stop()) return fail(std::numeric_limits<double>::quiet_NaN());
       }
-      if (!step(m, x, w) && w.fault != StepFault::none) return kInf;
+      if (!step(m, x, w) && w.fault != StepFault::none) return fail(kInf);
       w.refine = RefineReason::none;
       x.t = t0 + static_cast<double>(x.step - k0) * h;
+      // Part ends: step counts of dt rounded down, so both passes end each part at one time.
+      if (next_end <= segments &&
+          i + 1 == factor * static_cast<int>(static_cast<std::int64_t>(steps) * next_end /
+                                             segments)) {
+        ends[pass].push_back(x.q.head(m.num_translational_dof));
+        ++next_end;
+      }
     }
     stop.steps += static_cast<double>((steps * factor) % kPollSteps);
-    end[pass] = std::move(x);
   }
   // Positions only: an unstable or under-resolved step shows there within one revolution,
   // while velocities of barely resolved stiff modes (a shaft's) differ without consequence.
-  double diff = 0.0;
-  for (int d = 0; d < m.num_translational_dof; ++d) {
-    diff = std::max(diff, std::fabs(end[0].q[d] - end[1].q[d]) / length);
-  }
   const double richardson = std::ldexp(1.0, method_order(kind));
-  return std::isfinite(diff) ? diff * richardson / (richardson - 1.0) : kInf;
+  for (int j = 0; j < segments; ++j) {
+    double diff = 0.0;
+    for (Eigen::Index d = 0; d < ends[0][j].size(); ++d) {
+      const double e = std::fabs(ends[0][j][d] - ends[1][j][d]) / length;
+      diff = std::isfinite(e) ? std::max(diff, e) : kInf;
+      if (!std::isfinite(diff)) break;
+    }
+    out.after[j] = std::isfinite(diff) ? diff * richardson / (richardson - 1.0) : kInf;
+    out.max = std::max(out.max, out.after[j]);
+  }
+  return out;
+}
+
+// The estimate of the attractor's error from a check on it (step_halving_error over
+// kAttractorRevolutions revolutions): the largest difference, or when the map expands
+// (`expanding`) the larger of those after revolutions 1 and 2: the map's own error.
+struct AttractorError {
+  double value = 0.0;
+  double over_revolutions = 0.0;  // the largest difference after 1..kAttractorRevolutions
+  bool expanding = false;
+};
+
+AttractorError attractor_error(const HalvingError& h) {
+  AttractorError out;
+  out.over_revolutions = h.max;
+  out.value = h.max;
+  const std::size_t n = h.after.size();
+  if (n < 4 || !std::isfinite(h.max)) return out;
+  const double early = std::max(h.after[0], h.after[1]);
+  const double late = std::max(h.after[n - 2], h.after[n - 1]);
+  if (late > kExpansionFactor * early) {
+    out.expanding = true;
+    out.value = early;
+  }
+  return out;
 }
 
 struct FixedStep {
@@ -149,8 +217,10 @@ FixedStep given_step(const RunContext& ctx) {
 
 // The automatic step: the stability limit of the scene, the accuracy floor, and for
 // `automatic` the pilot: one revolution from the start with dt and dt/2, refined until the
-// error per step (the revolution's error / steps: the local-error meaning of dopri5's
-// tolerance) is within the tolerance (units of the length scale).
+// error per step (the revolution's error / steps) is within the tolerance (units of the length
+// scale). The start is a transient (a cold start's first revolution is not the attractor's):
+// the pilot only makes the step resolve it; the checks on the attractor (verify_on_attractor)
+// then hold the attractor's error to the tolerance.
 FixedStep automatic_step(RunContext& ctx, double safety) {
   const RunConfig& cfg = ctx.cfg;
   FixedStep out;
@@ -171,14 +241,15 @@ FixedStep automatic_step(RunContext& ctx, double safety) {
   const double length = error_length_scale(ctx.m);
   for (int it = 0; it < kPilotIterations; ++it) {
     const double err = step_halving_error(ctx.m, ctx.kind, ctx.ws.drive, out.dt, out.spr, probe,
-                                          length, ctx.stop) /
+                                          length, ctx.stop)
+                           .max /
                        out.spr;
     if (ctx.stop.stop()) {
       stopped(ctx.stop, ctx.ws, probe, out.spr, ctx.r);
       out.stopped = true;
       return out;
     }
-    if (err <= tolerance) break;
+    if (err <= tolerance || out.spr >= static_cast<int>(kMaxStepsPerRevolution)) break;
     out.spr = refined_steps(out.spr, err, tolerance, ctx.kind);
     out.dt = ctx.period / out.spr;
     ctx.r.step_limited_by = "accuracy (h vs h/2 pilot)";
@@ -432,19 +503,40 @@ class FixedStepRun {
   // the transient (a cold start's first revolutions are quiet, and a transient run at a step
   // that does not resolve it can settle on another attractor) and one revolution before the
   // transient ends (before the monitor or the window sees a section: oil whip grows late). The
-  // step is refined until a check passes, at consecutive sections. False when the check was
-  // stopped (cancel flag or step budget: the status is set, the run loop ends at its next turn).
+  // early checks hold dt vs dt/2 over one revolution to the tolerance, the last one the
+  // attractor's error (attractor_error, over kAttractorRevolutions); the step is refined until a
+  // check passes, at consecutive sections, and after a refinement at the last check the
+  // transient goes on kSettleRevolutions. At a limit (the steps/rev cap, kPilotIterations
+  // refinements, the round-off floor) the run goes on with a warning naming the error reached.
+  // False when the check was stopped (cancel flag or step budget: the status is set, the run
+  // loop ends at its next turn).
   bool verify_on_attractor(const State& at, double ts, std::int64_t k) {
-    const double err = step_halving_error(m_, kind_, ws_.drive, dt_nominal_, spr_, at,
-                                          error_length_scale(m_), ctx_.stop) /
-                       spr_;
+    const bool last = k >= final_check_;
+    const int revolutions = last ? kAttractorRevolutions : 1;
+    const HalvingError h =
+        step_halving_error(m_, kind_, ws_.drive, dt_nominal_, revolutions * spr_, at,
+                           error_length_scale(m_), ctx_.stop, revolutions);
     if (ctx_.stop.stop()) {
       stopped(ctx_.stop, ws_, at, spr_, r_);
       return false;
     }
-    if (err <= tolerance_ || verifications_ >= kPilotIterations) {
-      r_.resolution_error = std::isfinite(err) ? err * spr_ : -1.0;  // over the revolution
-      if (k >= final_check_ || verifications_ >= kPilotIterations) {
+    const AttractorError e = attractor_error(h);
+    const bool met = e.value <= tolerance_;
+    const bool at_cap = spr_ >= static_cast<int>(kMaxStepsPerRevolution);
+    const bool round_off = verifications_ > 0 && refined_from_revolutions_ == revolutions &&
+                           std::isfinite(e.value) && e.value > kRoundOffGain * refined_from_error_;
+    if (met || at_cap || round_off || verifications_ >= kPilotIterations) {
+      r_.resolution_error = std::isfinite(e.value) ? e.value : -1.0;
+      if (!met) {
+        tolerance_not_met(e, revolutions, at_cap, round_off);
+      } else if (last && e.expanding) {
+        r_.warnings.push_back(
+            "the motion separates nearby states (dt vs dt/2 grows to " + fmt(e.over_revolutions) +
+            " in " + std::to_string(revolutions) +
+            " revolutions: chaotic, or still a transient): there is no pointwise attractor error; "
+            "the tolerance holds the one-revolution error (" + fmt(e.value) + ")");
+      }
+      if (last || !met) {
         verified_ = true;
       } else {
         ++checkpoint_;
@@ -457,17 +549,45 @@ class FixedStepRun {
     ++verifications_;
     verify_k_ = k + 1;
     const int old_spr = spr_;
-    spr_ = refined_steps(spr_, err, tolerance_, kind_);
+    refined_from_error_ = e.value;
+    refined_from_spr_ = old_spr;
+    refined_from_revolutions_ = revolutions;
+    spr_ = refined_steps(spr_, e.value, tolerance_, kind_);
     dt_nominal_ = ctx_.period / spr_;
     apply_bounds(dt_nominal_);
     rec_.retune(spr_);
     r_.step_limited_by = "accuracy (h vs h/2 on the attractor)";
-    r_.warnings.push_back("step refined at t = " + fmt(ts) + " s (dt vs dt/2 on the attractor: " +
-                          fmt(err) + " per step > tolerance " + fmt(tolerance_) + "): " +
-                          std::to_string(old_spr) + " -> " + std::to_string(spr_) +
-                          " steps/rev");
+    r_.warnings.push_back(
+        "step refined at t = " + fmt(ts) + " s (dt vs dt/2 on the attractor: " + fmt(e.value) +
+        (last ? " over " + std::to_string(revolutions) + " revolutions" : " over a revolution") +
+        " > tolerance " + fmt(tolerance_) + "): " + std::to_string(old_spr) + " -> " +
+        std::to_string(spr_) + " steps/rev");
     line_.restart();
+    if (last) line_.defer_recording(k + kSettleRevolutions);
     return true;
+  }
+
+  // The warning of a check on the attractor that stopped at a limit above the tolerance.
+  void tolerance_not_met(const AttractorError& e, int revolutions, bool at_cap, bool round_off) {
+    std::string limit;
+    if (!std::isfinite(e.value)) {
+      limit = "the step is unstable (dt or dt/2 diverges)";
+    } else if (at_cap) {
+      limit = "the cap of " + fmt(kMaxStepsPerRevolution) + " steps/rev";
+    } else if (round_off) {
+      limit = "refining " + std::to_string(refined_from_spr_) + " -> " + std::to_string(spr_) +
+              " steps/rev did not reduce it (" + fmt(refined_from_error_) + " -> " +
+              fmt(e.value) + "): the round-off floor, or a motion that changes with the step";
+    } else {
+      limit = std::to_string(kPilotIterations) + " refinements";
+    }
+    r_.warnings.push_back(std::string(kToleranceNotMetWarning) + " the error estimate " +
+                          fmt(e.value) + " (dt vs dt/2 over " + std::to_string(revolutions) +
+                          (revolutions == 1 ? " revolution" : " revolutions") +
+                          ", positions, units of the length scale " +
+                          fmt(error_length_scale(m_)) + " m) is above the tolerance " +
+                          fmt(tolerance_) + " at " + std::to_string(spr_) +
+                          " steps/rev; limit: " + limit);
   }
 
   // OutputRequest::section_states: the window's sections as step states (an interpolated one
@@ -500,7 +620,8 @@ class FixedStepRun {
     const int steps = static_cast<int>(std::min(kResolutionRevolutions * kMaxStepsPerRevolution,
                                                 std::round(span / dt_nominal_)));
     const double err = step_halving_error(m_, kind_, ws_.drive, dt_nominal_, std::max(1, steps),
-                                          check_start_, length, ctx_.stop);
+                                          check_start_, length, ctx_.stop)
+                           .max;
     r_.resolution_error = std::isfinite(err) ? err : -1.0;
     if (ctx_.stop.cancel_requested()) {
       r_.status = RunStatus::cancelled;
@@ -555,6 +676,9 @@ class FixedStepRun {
   bool verified_;
   const double tolerance_;
   int verifications_ = 0;
+  double refined_from_error_ = kInf;  // the estimate that made the last refinement
+  int refined_from_spr_ = 0;
+  int refined_from_revolutions_ = 0;
   const std::int64_t final_check_;
   int checkpoint_ = 0;  // kEarlyChecks[checkpoint] revolutions into the run, then final_check
   std::int64_t verify_k_;

@@ -49,6 +49,13 @@ class Timeline {
     recording = false;
     record_k_ = -2;
   }
+  // The transient goes on to section k at least (the step changed before the window: its
+  // attractor is reached again); a monitor is asked from there on.
+  void defer_recording(std::int64_t k) {
+    if (recording) return;
+    discard_k_ = std::max(discard_k_, k);
+    if (record_k_ >= 0) record_k_ = std::max(record_k_, k);
+  }
   // The last discarded section (the first section when nothing is discarded).
   std::int64_t last_transient_section() const { return std::max(first_k_, discard_k_ - 1); }
   std::int64_t first_section() const { return first_k_; }

@@ -39,3 +39,11 @@ add_executable(runup_tests runup_test.cc)
 target_link_libraries(runup_tests PRIVATE rotordem_core rotordem_test_scenes GTest::gtest_main
   rotordem_warnings)
 gtest_discover_tests(runup_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation TIMEOUT 120)
+
+# The fixed-step automatic's tolerance bounds the attractor's error (issue 14): a tolerance
+# ladder against a dopri5 reference, the round-off warning, the default's stable step.
+add_executable(automatic_tolerance_tests automatic_tolerance_test.cc)
+target_link_libraries(automatic_tolerance_tests PRIVATE rotordem_core rotordem_test_scenes
+  GTest::gtest_main rotordem_warnings)
+gtest_discover_tests(automatic_tolerance_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation
+  TIMEOUT 120)
