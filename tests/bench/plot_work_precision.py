@@ -18,12 +18,17 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+# colour, marker, nominal order p (error ~ N^-p in force evaluations per revolution; bdf's
+# order varies from 1 to 5 within a run, so it gets no slope).
 STYLE = {
-    "central_difference": ("tab:gray", "v"),
-    "leapfrog": ("tab:blue", "o"),
-    "rk4": ("tab:green", "s"),
-    "dopri5": ("tab:red", "^"),
+    "central_difference": ("tab:gray", "v", 1),  # first order with velocity-dependent forces
+    "leapfrog": ("tab:blue", "o", 2),
+    "rk4": ("tab:green", "s", 4),
+    "dopri5": ("tab:red", "^", 5),
+    "bdf": ("tab:purple", "D", None),
 }
+ORDER_LABEL = {"central_difference": "1", "leapfrog": "2", "rk4": "4", "dopri5": "5(4)",
+               "bdf": "1-5, variable"}
 
 
 def num(x):
@@ -45,14 +50,20 @@ def plot_scene(path, out_dir, md):
     floor = next((r for r in rows if r["method"] == "floor"), None)
     chaotic = scene == "chaotic"
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-    for method, (color, marker) in STYLE.items():
+    for method, (color, marker, order) in STYLE.items():
         pts = [r for r in rows if r["method"] == method and r["status"] == "completed"
                and num(r["err_poincare"]) and "auto-step" not in r["setting"]]
         if not pts:
             continue
         for ax, key in zip(axes, ("wall_s", "evals_per_rev")):
             ax.loglog([num(r[key]) for r in pts], [num(r["err_poincare"]) for r in pts],
-                      marker=marker, color=color, label=method)
+                      marker=marker, color=color, label=f"{method} (order {ORDER_LABEL[method]})")
+        # The nominal order as a thin dashed slope through the method's first point, over a
+        # decade of evaluations: a ladder that runs parallel to it converges at its order.
+        n0, e0 = num(pts[0]["evals_per_rev"]), num(pts[0]["err_poincare"])
+        if n0 and e0 and order and not chaotic:
+            axes[1].loglog([n0, 10 * n0], [e0, e0 * 10.0 ** (-order)], color=color,
+                           linestyle="--", linewidth=0.8, alpha=0.6)
         auto = [r for r in rows if r["method"] == method and "auto-step" in r["setting"]
                 and r["status"] == "completed" and num(r["err_poincare"])]
         for r in auto:
