@@ -11,6 +11,7 @@ add_library(rotordem_core STATIC
   model/drive.cc
   model/shaft_beam.cc
   model/shaft_reduction.cc
+  model/shaft_modal_reduction.cc
   model/workspace.cc
   forces/bending.cc
   forces/dynamics.cc

@@ -1,10 +1,12 @@
 // rotordem simulate SCENE.json --rpm N --revolutions R [--discard D] [--out FILE.h5|FILE.json]
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -14,6 +16,7 @@
 #include "api/result_hdf5.h"
 #include "api/result_json.h"
 #include "api/scene_json.h"
+#include "core/model/shaft_modal_reduction.h"
 #include "core/run/integrators/integrator.h"
 #include "core/run/simulate.h"
 #include "server/cli_args.h"
@@ -41,6 +44,10 @@ const std::vector<OptionSpec>& simulate_options() {
       {"poincare", "LIST", "elements with once-per-revolution samples: list, 'all' (default), 'none'"},
       {"no-contacts", "", "do not store the contact force series"},
       {"no-bearings", "", "do not store the oil-film force series"},
+      {"shaft-reduction", "HZ",
+       "Craig-Bampton reduction of the shafts: stations and every node a force acts on stay "
+       "physical, the meshed interior nodes become fixed-interface modes up to HZ (results carry "
+       "no interior nodes; SHAFT/modeK, SHAFT/torsion_modeK are modal coordinates; not with bdf)"},
   };
   return specs;
 }
@@ -152,6 +159,11 @@ int simulate_main(int argc, char** argv) {
   put_number("tolerance", doc, "tolerance");
   if (auto v = args.integer("steps-per-rev", 1)) doc["steps_per_revolution"] = *v;
   if (auto v = args.get("integrator")) doc["integrator"] = *v;
+  const std::optional<double> reduction_hz = args.number("shaft-reduction");
+  if (reduction_hz && !(std::isfinite(*reduction_hz) && *reduction_hz > 0.0)) {
+    args.errors.push_back("--shaft-reduction: the cutoff must be a frequency > 0 Hz, got " +
+                          std::to_string(*reduction_hz));
+  }
   if (auto v = args.integer("decimation", 1)) outputs["orbit_decimation"] = *v;
   outputs["orbit_elements"] = element_list(args.get("orbit").value_or("all"), *scene.value);
   outputs["poincare_elements"] = element_list(args.get("poincare").value_or("all"), *scene.value);
@@ -170,7 +182,16 @@ int simulate_main(int argc, char** argv) {
     return kExitInvalidInput;
   }
 
-  const core::RunResult result = core::simulate(*scene.model, *cfg.value);
+  std::shared_ptr<const core::Model> model = scene.model;
+  if (reduction_hz) {
+    try {
+      model = std::make_shared<const core::Model>(core::reduce_shafts(*model, {*reduction_hz}));
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "rotordem simulate: --shaft-reduction: " << e.what() << "\n";
+      return kExitInvalidInput;
+    }
+  }
+  const core::RunResult result = core::simulate(*model, *cfg.value);
 
   // A run stopped at a step limit did not finish either: the same exit code as a divergence,
   // its status and reason say which.
@@ -231,6 +252,19 @@ int simulate_main(int argc, char** argv) {
                           {"element", result.divergence.element},
                           {"reason", result.divergence.reason},
                           {"suggested_dt_s", result.divergence.suggested_dt}};
+  }
+  if (model->reduction.active) {
+    const core::ShaftReductionInfo& info = model->reduction;
+    line["shaft_reduction"] = {{"cutoff_hz", info.cutoff_hz},
+                               {"lateral_modes", info.lateral_modes},
+                               {"torsion_modes", info.torsion_modes},
+                               {"lateral_kept_max_hz", info.lateral_kept_max_hz},
+                               {"lateral_dropped_min_hz", info.lateral_dropped_min_hz},
+                               {"torsion_kept_max_hz", info.torsion_kept_max_hz},
+                               {"torsion_dropped_min_hz", info.torsion_dropped_min_hz},
+                               {"removed_nodes", info.removed_nodes},
+                               {"num_dof", model->num_dof},
+                               {"full_num_dof", info.full_num_dof}};
   }
   if (out_path && code != kExitOutput) line["out"] = *out_path;
   std::cout << line.dump() << std::endl;

@@ -54,6 +54,7 @@ void evaluate_forces(const Model& m, double t, const Eigen::VectorXd& q, const E
   add_support_forces(m, fr, f);                      // support.h
   add_bending_forces(m, fr, f);                      // bending.h
   add_shaft_forces(m, fr, ws, f);                    // shaft.h
+  add_reduced_shaft_forces(m, fr, ws, f);            // shaft.h (reduced models only)
   add_torsion_moments(m, fr, ws, f);                 // torsion.h
   add_unbalance_forces(m, fr, ws, f);                // unbalance.h
   add_contact_forces(m, fr, committed, slip_dt, ws, f);  // hertz_contact.h
@@ -62,6 +63,30 @@ void evaluate_forces(const Model& m, double t, const Eigen::VectorXd& q, const E
     for (int e = 0; e < m.num_elements; ++e) {
       const int d = m.spin_dof[e];
       if (d >= 0) ws.spin_accel[e] = f[d] * m.inv_inertia[d];
+    }
+    for (const ReducedBlock& b : m.reduced_blocks) {
+      if (b.lateral) continue;
+      for (int i = 0; i < b.size; ++i) {
+        double a = 0.0;
+        for (int j = 0; j < b.size; ++j) a += b.inv_mass(i, j) * f[b.offset + j];
+        ws.spin_accel[m.dof_element[b.offset + i]] = a;
+      }
+    }
+  }
+}
+
+void accelerations(const Model& m, const Eigen::VectorXd& f, Eigen::VectorXd& a) {
+  a = f.cwiseProduct(m.inv_inertia);
+  for (const ReducedBlock& b : m.reduced_blocks) {
+    const int n = b.size, stride = b.stride();
+    for (int dir = 0; dir < (b.lateral ? 2 : 1); ++dir) {
+      const double* fb = f.data() + b.offset + dir;
+      double* ab = a.data() + b.offset + dir;
+      for (int i = 0; i < n; ++i) ab[i * stride] = 0.0;
+      for (int j = 0; j < n; ++j) {
+        const double fj = fb[j * stride];
+        for (int i = 0; i < n; ++i) ab[i * stride] += b.inv_mass(i, j) * fj;
+      }
     }
   }
 }
@@ -122,6 +147,29 @@ double mechanical_energy(const Model& m, const Workspace& ws, double t, const Ei
     const Kinematics out = kinematics(m, c.outer, q, v);
     const double dist = std::hypot(in.x - out.x, in.y - out.y);
     energy += contact_energy(c, dist - c.gap);
+  }
+  // Reduced shaft blocks: 1/2 r^T K_r r and the dense kinetic energy 1/2 v^T M_r v in place of
+  // the diagonal term counted above (torsion: the elastic part in relative angles; the kinetic
+  // part without the prescribed driven inertia, as for the full model's driven elements).
+  for (const ReducedBlock& b : m.reduced_blocks) {
+    std::vector<double> rq(b.size), rv(b.size);
+    for (int dir = 0; dir < (b.lateral ? 2 : 1); ++dir) {
+      reduced_coordinates(b, dir, t, q, v, ws, rq.data(), rv.data());
+      const int at = b.offset + dir, stride = b.stride();
+      for (int i = 0; i < b.size; ++i) {
+        const double vi = v[at + i * stride];
+        energy -= 0.5 * vi * vi / m.inv_inertia[at + i * stride];
+        for (int j = 0; j < b.size; ++j) {
+          const double vj = v[at + j * stride];
+          energy += 0.5 * (rq[i] * b.stiffness(i, j) * rq[j] + vi * b.mass(i, j) * vj);
+        }
+      }
+      if (b.driven) {  // the interior's share of the rigid spin: (T v + t_d w)^T M (T v + t_d w) / 2
+        const double w = ws.drive.omega(t);
+        for (int i = 0; i < b.size; ++i) energy += w * b.driven_inertia[i] * v[at + i];
+        energy += 0.5 * w * w * b.driven_self_inertia;
+      }
+    }
   }
   return energy;
 }

@@ -26,6 +26,11 @@ void evaluate_forces(const Model& m, double t, const Eigen::VectorXd& q, const E
                      const std::vector<ContactHistory>& committed, double slip_dt, Workspace& ws,
                      Eigen::VectorXd& f);
 
+// a = M^-1 f: f.cwiseProduct(inv_inertia) (bit for bit the diagonal product), with the dense
+// inverse mass of each reduced shaft block (core/model/shaft_modal_reduction.h) over its DOFs.
+// a must not alias f; allocates nothing once a has the size of f.
+void accelerations(const Model& m, const Eigen::VectorXd& f, Eigen::VectorXd& a);
+
 // Contact-aware step control: after a step, a pair that was open at the step start
 // (ws.closed_at_start, set by the integrator) and now penetrates is a new impact; if at its
 // approach speed it would last fewer than kStepsPerImpact steps, sets ws.refine = impact

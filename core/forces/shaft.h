@@ -16,4 +16,17 @@ namespace rotordem::core {
 // scratch (sized by Model::max_shaft_nodes). Defined in shaft.cc.
 void add_shaft_forces(const Model& m, const ForceFrame& fr, Workspace& ws, Eigen::VectorXd& f);
 
+// The reduced shaft pool (a model from core/model/shaft_modal_reduction.h): per ReducedBlock and
+// direction f_r -= K_r r + C_r r' (torsion: angles and rates relative to the drive, or to the
+// block's first coordinate, and the drive's angular acceleration through T^T M t_d); the moment
+// the shaft applies to the driven elements goes to ws.drive_torque as the links' would.
+// Nothing for a model that is not reduced. Uses ws.reduced_q / reduced_v.
+void add_reduced_shaft_forces(const Model& m, const ForceFrame& fr, Workspace& ws,
+                              Eigen::VectorXd& f);
+
+// Relative coordinates of block b in direction dir into rq, rv (size b.size): the lateral
+// coordinates as they are; torsion minus the reference angle and rate on the boundary rows.
+void reduced_coordinates(const ReducedBlock& b, int dir, double t, const Eigen::VectorXd& q,
+                         const Eigen::VectorXd& v, const Workspace& ws, double* rq, double* rv);
+
 }  // namespace rotordem::core

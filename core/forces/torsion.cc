@@ -33,7 +33,7 @@ void CompileContext::compile_torsion_links() {
       error(p, "a torsion link needs at least one free-spin end (both are driven)");
       continue;
     }
-    m.torsion.push_back({a, b, l.stiffness, l.damping});
+    m.torsion.push_back({a, b, l.stiffness, l.damping, i >= num_user_torsion});
   }
 }
 

@@ -27,6 +27,10 @@ Workspace::Workspace(const Model& m) {
   shaft_w.assign(m.max_shaft_nodes, 0.0);
   shaft_f.assign(m.max_shaft_nodes, 0.0);
   shaft_scratch.assign(scratch, 0.0);
+  int block = 0;
+  for (const ReducedBlock& b : m.reduced_blocks) block = std::max(block, b.size);
+  reduced_q.assign(block, 0.0);
+  reduced_v.assign(block, 0.0);
   stage_slip.assign(kMaxStages, std::vector<double>(m.contacts.size(), 0.0));
   closed_at_start.assign(m.contacts.size(), 0);
   for (Eigen::VectorXd* x : {&q_start, &v_start, &q_trial, &v_trial, &event_q, &event_v}) {

@@ -46,6 +46,7 @@ struct Workspace {
   std::vector<FilmEval> film_eval;                  // last evaluation of each bearing
   std::vector<double> spin_accel;                   // [rad/s^2] per element, last evaluation
   std::vector<double> shaft_w, shaft_f, shaft_scratch;
+  std::vector<double> reduced_q, reduced_v;         // one reduced shaft block's coordinates
   std::vector<std::vector<double>> stage_slip;      // per stage, per contact slip speed [m/s]
   std::vector<unsigned char> closed_at_start;       // per contact: in contact at the step start
 

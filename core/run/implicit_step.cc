@@ -272,6 +272,13 @@ class ImplicitRun {
 }  // namespace
 
 void run_implicit_steps(RunContext& ctx) {
+  if (!ctx.m.reduced_blocks.empty()) {
+    ctx.r.status = RunStatus::diverged;
+    ctx.r.divergence.reason =
+        "integrator bdf does not take a shaft-reduced model (its Jacobian assumes a diagonal "
+        "mass): run the full model, or another integrator with the reduction";
+    return;
+  }
   const StiffSolverFactory factory = stiff_solver_factory();
   if (factory == nullptr) {
     ctx.r.status = RunStatus::diverged;

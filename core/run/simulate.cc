@@ -192,7 +192,8 @@ RunResult simulate(const Model& m, const RunConfig& cfg, const State* start, con
   // ---- automatic never ends on a step limit of its explicit method while an implicit one
   // exists: the run is repeated with bdf (a budget of its own), and says so ----
   if (cfg.integrator == IntegratorKind::automatic && r.status == RunStatus::step_limit &&
-      integrator_traits(kind).loop != RunLoop::implicit && stiff_solver_factory() != nullptr) {
+      integrator_traits(kind).loop != RunLoop::implicit && stiff_solver_factory() != nullptr &&
+      m.reduced_blocks.empty()) {
     const std::string first =
         std::string(integrator_name(kind)) + ": " + r.divergence.reason;
     RunResult again;

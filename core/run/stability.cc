@@ -165,15 +165,90 @@ double unbalance_eccentricity(const Model& m, int e) {
   return m.mass[e] > 0.0 ? me / m.mass[e] : 0.0;
 }
 
+// The reduced shaft block holding DOF d (and d's coordinate index in it), or null.
+const ReducedBlock* block_of(const Model& m, int d) {
+  for (const ReducedBlock& b : m.reduced_blocks) {
+    const int span = b.lateral ? 2 * b.size : b.size;
+    if (d >= b.offset && d < b.offset + span) return &b;
+  }
+  return nullptr;
+}
+
+// Critical step of the DOFs of a reduced block (core/model/shaft_modal_reduction.h), with the
+// row loads l (supports, films, contacts: the block's own shaft is not in l) plus extra (k, c)
+// on up to four DOFs. The block's pencil (K_r + K_e, M_r) has, by Weyl's inequality in the
+// M_r^-1/2 frame, its largest eigenvalue below lambda_max(K_r, M_r) + lambda_max(M_r^-1 K_e),
+// and Gershgorin's row i of M_r^-1 K_e (K_e diagonal) is sum_j |M_r^-1_ij| k_j; damping alike.
+// Each row i is then one oscillator with those rates: an upper bound, never below the truth.
+double block_critical(const ReducedBlock& b, const DofLoads& l, const int extra_dof[4],
+                      const double extra_k[4], const double extra_c[4], IntegratorKind kind,
+                      std::string* label) {
+  double dt = kInf;
+  const int stride = b.stride();
+  for (int dir = 0; dir < (b.lateral ? 2 : 1); ++dir) {
+    for (int i = 0; i < b.size; ++i) {
+      double w2 = b.max_omega2, rate = b.max_damping_rate, worst = 0.0;
+      int worst_dof = -1;
+      for (int j = 0; j < b.size; ++j) {
+        const int dj = b.offset + dir + j * stride;
+        double kj = l.k[dj], cj = l.c[dj];
+        for (int x = 0; x < 4; ++x) {
+          if (extra_dof[x] == dj) {
+            kj += extra_k[x];
+            cj += extra_c[x];
+          }
+        }
+        const double g = std::fabs(b.inv_mass(i, j));
+        w2 += g * kj;
+        rate += g * cj;
+        if (g * kj > worst) {
+          worst = g * kj;
+          worst_dof = dj;
+        }
+      }
+      const double step = critical_step(w2, rate, 1.0, kind);
+      if (step < dt) {
+        dt = step;
+        if (label != nullptr) {
+          *label = worst > b.max_omega2 && worst_dof >= 0 && !l.label[worst_dof].empty()
+                       ? l.label[worst_dof] + " (on reduced " + b.name + ")"
+                       : "reduced " + b.name;
+        }
+      }
+    }
+  }
+  return dt;
+}
+
 // The smallest critical step over the DOFs of elements a and b with extra (k, c) on them.
 double pair_critical(const Model& m, const DofLoads& l, int a, int b, double k, double c,
                      IntegratorKind kind) {
   double dt = kInf;
   const int ends[2] = {a, b};
+  int extra_dof[4] = {-1, -1, -1, -1};
+  double extra_k[4] = {0.0, 0.0, 0.0, 0.0}, extra_c[4] = {0.0, 0.0, 0.0, 0.0};
+  if (!m.reduced_blocks.empty()) {
+    for (int i = 0; i < 2; ++i) {
+      const int d = m.dof[ends[i]];
+      if (d < 0) continue;
+      const double f = m.dof[ends[1 - i]] >= 0 ? 2.0 : 1.0;
+      for (int j = 0; j < 2; ++j) {
+        extra_dof[2 * i + j] = d + j;
+        extra_k[2 * i + j] = f * k;
+        extra_c[2 * i + j] = f * c;
+      }
+    }
+  }
+  const ReducedBlock* done = nullptr;
   for (int i = 0; i < 2; ++i) {
     const int e = ends[i], other = ends[1 - i];
     const int d = m.dof[e];
     if (d < 0) continue;
+    if (const ReducedBlock* blk = m.reduced_blocks.empty() ? nullptr : block_of(m, d)) {
+      if (blk != done) dt = std::min(dt, block_critical(*blk, l, extra_dof, extra_k, extra_c, kind, nullptr));
+      done = blk;
+      continue;
+    }
     const double f = m.dof[other] >= 0 ? 2.0 : 1.0;
     const double mass = 1.0 / m.inv_inertia[d];
     for (int j = 0; j < 2; ++j) {
@@ -223,6 +298,7 @@ double design_eccentricity(const Model& m, const Bearing& b, double omega_run) {
   for (int e = 0; e < m.num_elements; ++e) {
     if (m.dof[e] >= 0) mass += m.mass[e];
   }
+  if (m.reduction.active) mass = m.reduction.moving_mass;  // modal masses are not physical
   int carrying = 0;
   for (const Bearing& other : m.bearings) carrying += m.dof[other.journal] >= 0 ? 1 : 0;
   const double load = mass * std::hypot(m.gravity[0], m.gravity[1]) / std::max(1, carrying);
@@ -285,10 +361,21 @@ StepLimits estimate_step(const Model& m, double omega_run, double safety, Integr
   StepLimits out;
   out.dt_stable = kInf;
   for (int d = 0; d < m.num_dof; ++d) {
+    if (!m.reduced_blocks.empty() && block_of(m, d) != nullptr) continue;
     const double dt = critical_step(l.k[d], l.c[d], 1.0 / m.inv_inertia[d], kind);
     if (dt < out.dt_stable) {
       out.dt_stable = dt;
       out.limited_by = l.label[d].empty() ? m.element_names[m.dof_element[d]] : l.label[d];
+    }
+  }
+  for (const ReducedBlock& b : m.reduced_blocks) {
+    const int none[4] = {-1, -1, -1, -1};
+    const double zero[4] = {0.0, 0.0, 0.0, 0.0};
+    std::string label;
+    const double dt = block_critical(b, l, none, zero, zero, kind, &label);
+    if (dt < out.dt_stable) {
+      out.dt_stable = dt;
+      out.limited_by = label;
     }
   }
   out.dt = safety * out.dt_stable;

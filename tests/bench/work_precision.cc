@@ -4,9 +4,12 @@
 //   work_precision flip [--out DIR]       period-doubling speed per method vs 3825.88 rpm
 //   work_precision cost [--out DIR]       cost per step vs one force evaluation; skips
 //   work_precision sweep [--out DIR]      the bundled Adiletta sweep: targets and skips
-//   work_precision stiff [--repeats N] [--tols LIST] [--out DIR]
+//   work_precision stiff [--repeats N] [--tols LIST|none] [--cutoffs LIST|none] [--out DIR]
 //                                         multi_span (turbine_generator.json): today's automatic
-//                                         (the leapfrog it picks) against bdf, interleaved
+//                                         (the leapfrog it picks) against bdf and against the
+//                                         automatic of the Craig-Bampton reduced model at each
+//                                         cutoff [Hz] (core/model/shaft_modal_reduction.h),
+//                                         interleaved; errors against the full model's reference
 //
 // Every run starts from the scene's initial state, discards the same transient and records
 // the same revolutions; errors are against a very tight reference (dopri5, tolerance 1e-11)
@@ -38,6 +41,7 @@
 #include "core/run/simulate.h"
 #include "core/run/stability.h"
 #include "core/study/sweep.h"
+#include "core/model/shaft_modal_reduction.h"
 #include "core/model/workspace.h"
 #include "stiff/cvode_solver.h"
 #include "tests/bench/bench_scenes.h"
@@ -741,11 +745,16 @@ int cmd_sweep(int argc, char** argv) {
 int cmd_stiff(int argc, char** argv) {
   const int repeats = std::stoi(arg(argc, argv, "repeats", "3"));
   const std::string out = arg(argc, argv, "out", ".");
-  std::vector<double> tols;
-  {
-    std::stringstream list(arg(argc, argv, "tols", "1e-3,1e-4,1e-5,1e-6"));
-    for (std::string item; std::getline(list, item, ',');) tols.push_back(std::stod(item));
-  }
+  auto list = [&](const std::string& name, const std::string& fallback) {
+    std::vector<double> values;
+    const std::string text = arg(argc, argv, name, fallback);
+    if (text == "none") return values;
+    std::stringstream items(text);
+    for (std::string item; std::getline(items, item, ',');) values.push_back(std::stod(item));
+    return values;
+  };
+  const std::vector<double> tols = list("tols", "1e-3,1e-4,1e-5,1e-6");
+  const std::vector<double> cutoffs = list("cutoffs", "1000,2000,4000");
   for (const BenchScene& b : all_scenes()) {
     if (b.name != "multi_span") continue;
     std::cerr << "== " << b.name << ": " << b.description << "\n";
@@ -757,16 +766,42 @@ int cmd_stiff(int argc, char** argv) {
                  seconds_since(t_ref));
     std::vector<Setting> settings = {{IntegratorKind::leapfrog, 0, 0.0},
                                      {IntegratorKind::automatic, 0, 1e-6}};
-    for (double tol : tols) settings.push_back({IntegratorKind::bdf, 0, tol});
+    std::vector<const core::Model*> models = {&m, &m};
+    std::vector<std::string> suffix = {"", ""};
+    for (double tol : tols) {
+      settings.push_back({IntegratorKind::bdf, 0, tol});
+      models.push_back(&m);
+      suffix.push_back("");
+    }
+    // The reduced models (built once, outside the timing, as a job's compile is).
+    std::vector<core::Model> reduced;
+    reduced.reserve(cutoffs.size());
+    for (double hz : cutoffs) {
+      const auto t0 = Clock::now();
+      reduced.push_back(core::reduce_shafts(m, {hz}));
+      const core::ShaftReductionInfo& info = reduced.back().reduction;
+      std::fprintf(stderr,
+                   "  reduction at %.0f Hz: %d + %d modes, %d -> %d DOF, %.3f s (next dropped "
+                   "%.0f / %.0f Hz)\n",
+                   hz, info.lateral_modes, info.torsion_modes, m.num_dof, reduced.back().num_dof,
+                   seconds_since(t0), info.lateral_dropped_min_hz, info.torsion_dropped_min_hz);
+    }
+    for (std::size_t k = 0; k < cutoffs.size(); ++k) {
+      settings.push_back({IntegratorKind::automatic, 0, 1e-6});
+      models.push_back(&reduced[k]);
+      std::ostringstream os;
+      os << " reduced " << cutoffs[k] << " Hz";
+      suffix.push_back(os.str());
+    }
     std::vector<std::vector<double>> walls(settings.size());
     std::vector<core::RunResult> last(settings.size());
     for (int rep = 0; rep < repeats; ++rep) {
       for (std::size_t i = 0; i < settings.size(); ++i) {
         const auto t0 = Clock::now();
-        last[i] = core::simulate(m, run_config(b, settings[i], b.keep));
+        last[i] = core::simulate(*models[i], run_config(b, settings[i], b.keep));
         walls[i].push_back(seconds_since(t0));
-        std::fprintf(stderr, "  rep %d %-10s %-10s %8.2f s\n", rep, core::integrator_name(settings[i].kind),
-                     settings[i].label().c_str(), walls[i].back());
+        std::fprintf(stderr, "  rep %d %-10s %-10s%s %8.2f s\n", rep, core::integrator_name(settings[i].kind),
+                     settings[i].label().c_str(), suffix[i].c_str(), walls[i].back());
       }
     }
     std::vector<Row> rows;
@@ -776,7 +811,7 @@ int cmd_stiff(int argc, char** argv) {
       Row row;
       row.scene = b.name;
       row.method = std::string(integrator_name(r.integrator)) +
-                   (settings[i].kind == IntegratorKind::automatic ? "(auto)" : "");
+                   (settings[i].kind == IntegratorKind::automatic ? "(auto)" : "") + suffix[i];
       row.setting = settings[i].label();
       row.steps_per_rev = static_cast<double>(r.steps) / (b.discard + b.keep);
       row.evals_per_rev = static_cast<double>(r.force_evaluations) / (b.discard + b.keep);
@@ -788,11 +823,12 @@ int cmd_stiff(int argc, char** argv) {
       std::ostringstream note;
       note << "wall ratio today's automatic / this = " << base / row.wall_s << "; repeats "
            << repeats;
+      if (models[i] != &m) note << "; step limited by " << r.step_limited_by;
       row.note = note.str();
       rows.push_back(row);
-      std::fprintf(stderr, "  %-14s %-10s spr %8.1f ev/rev %8.1f wall %8.2f s  P %9.3g  x%.2f\n",
+      std::fprintf(stderr, "  %-14s %-10s spr %8.1f ev/rev %8.1f wall %8.2f s  P %9.3g  x%.2f  %s\n",
                    row.method.c_str(), row.setting.c_str(), row.steps_per_rev, row.evals_per_rev,
-                   row.wall_s, row.err_points, base / row.wall_s);
+                   row.wall_s, row.err_points, base / row.wall_s, r.step_limited_by.c_str());
     }
     write_csv(out + "/wp_multi_span_stiff.csv", rows);
   }

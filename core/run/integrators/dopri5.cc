@@ -45,7 +45,7 @@ void stage(const Model& m, const State& s, Workspace& ws, int i, double t, const
   detail::stage_histories(m, s, ws, kA[i], i, h);
   evaluate_forces(m, t, q, v, ws.stage_hist, 0.0, ws, ws.force);
   ws.stage_q[i] = v;
-  ws.stage_v[i] = ws.force.cwiseProduct(m.inv_inertia);
+  accelerations(m, ws.force, ws.stage_v[i]);
   for (std::size_t c = 0; c < m.contacts.size(); ++c) {
     ws.stage_slip[i][c] = ws.contact_eval[c].spring_rate;
     ws.stage_contact[i][c] = ws.contact_eval[c];

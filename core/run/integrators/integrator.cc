@@ -24,7 +24,7 @@ void start_integration(const Model& m, IntegratorKind kind, double dt, State& s,
   if (resume && s.v_half.size() == m.num_dof) return;
   // v(t - dt/2) = v(t) - dt/2 a(t): the standard second-order start of the leapfrog.
   evaluate_forces(m, s.t, s.q, s.v, s.contacts, 0.0, ws, ws.force);
-  ws.acc = ws.force.cwiseProduct(m.inv_inertia);
+  accelerations(m, ws.force, ws.acc);
   s.v_half = s.v - 0.5 * dt * ws.acc;
   ws.fault = StepFault::none;
 }

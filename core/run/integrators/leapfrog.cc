@@ -25,7 +25,7 @@ bool step_leapfrog(const Model& m, State& s, Workspace& ws, bool predicted_veloc
   const Eigen::VectorXd& u = predicted_velocity ? s.v : s.v_half;
   evaluate_forces(m, s.t, s.q, u, s.contacts, dt, ws, ws.force);
   if (!m.contacts.empty()) mark_closed_at_start(m, ws);
-  ws.acc = ws.force.cwiseProduct(m.inv_inertia);
+  accelerations(m, ws.force, ws.acc);
   s.v_half += dt * ws.acc;
   s.q += dt * s.v_half;
   s.v = s.v_half + (0.5 * dt) * ws.acc;

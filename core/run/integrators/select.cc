@@ -178,7 +178,7 @@ IntegratorChoice choose_integrator(const Model& m, const RunConfig& cfg, double 
           history = true;
         }
       }
-      if (!history && stiff_solver_factory() != nullptr) {
+      if (!history && stiff_solver_factory() != nullptr && m.reduced_blocks.empty()) {
         out.kind = IntegratorKind::bdf;
         out.reason = std::string("rub without tangential springs: implicit BDF (") +
                      stiff_solver_name() +
@@ -204,7 +204,8 @@ IntegratorChoice choose_integrator(const Model& m, const RunConfig& cfg, double 
       const double explicit_cost = std::min(std::isfinite(rk4.dt) ? 4.0 * period / rk4.dt : 0.0,
                                             std::isfinite(lf.dt) ? period / lf.dt : 0.0);
       const double bdf_cost = bdf_evaluations_per_revolution(m);
-      if (stiff_solver_factory() != nullptr && std::isfinite(rk4.dt) &&
+      // A shaft-reduced model has a dense mass the BDF Jacobian does not take (implicit.h).
+      if (stiff_solver_factory() != nullptr && m.reduced_blocks.empty() && std::isfinite(rk4.dt) &&
           period / rk4.dt > kStiffSteps && explicit_cost > kBdfAdvantage * bdf_cost) {
         // The fastest eigenvalue of the linearised system (film damping over journal mass,
         // shaft modes) from RK4's stability limit: |lambda| ~ 2.8 / dt_stable.
