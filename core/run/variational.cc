@@ -37,7 +37,10 @@ VariationalAdvancer::VariationalAdvancer(const Model& m, double omega, double le
   ws_.set_step(0.0);
   ws_.integrator = IntegratorKind::bdf;
   const StiffSolverFactory factory = stiff_solver_factory();
-  if (factory == nullptr || !(omega > 0.0) || !(length > 0.0)) return;
+  // A shaft-reduced model: FirstOrderSystem's diagonal mass does not hold (as bdf refuses it).
+  if (factory == nullptr || !(omega > 0.0) || !(length > 0.0) || !m.reduced_blocks.empty()) {
+    return;
+  }
   const double scale = error_length_scale(m);
   sys_ = std::make_unique<FirstOrderSystem>(m, ws_);
   sys_->typical_q = scale;

@@ -361,7 +361,8 @@ std::optional<analysis::LyapunovResult> variational_lyapunov(const Model& m, con
 // with replayed dopri5 steps, -0.155 from the variational equations. A state on dopri5's
 // attractor is a state on the flow's (within its tolerance), and the exponent is the flow's.
 bool uses_variational_lyapunov(const Model& m, const RunResult& run) {
-  if (m.drive.run_up_duration > 0.0) return false;
+  // A shaft-reduced model has a non-diagonal mass (FirstOrderSystem assumes a diagonal one).
+  if (m.drive.run_up_duration > 0.0 || !m.reduced_blocks.empty()) return false;
   auto touched = [&](const ContactPair& c) {
     if (!c.tangential_spring) return false;
     for (const RubStats& r : run.rub) {

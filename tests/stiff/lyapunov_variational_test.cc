@@ -15,8 +15,8 @@
 //     at every onset and separation), period-1 at 1.20: the exponent with the saltation jump
 //     at the roots equals ln max|mu| of the one-revolution map's Jacobian by central differences
 //     of bdf at 1e-12 (each trajectory locating its own roots: the flow's true derivative),
-//     and without the saltation it does not (measured: -0.4709 with, -0.4039 without, the map
-//     -0.4709; RK4 1600's two trajectories, which do not locate onsets, -0.397).
+//     and without the saltation it does not (measured: -0.4705 with, -0.4036 without, the map
+//     -0.4708; RK4 1600's two trajectories, which do not locate onsets, -0.397).
 #include <cmath>
 #include <cstdio>
 #include <fstream>
