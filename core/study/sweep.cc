@@ -354,9 +354,10 @@ std::optional<analysis::LyapunovResult> variational_lyapunov(const Model& m, con
 
 // Which runs get the variational exponent: bdf (its step sequence cannot be replayed), and
 // dopri5 unless a contact with a tangential spring touched in the recorded window (its history
-// is not part of the tangent; a bearing's metal contact that never closes does not count). dopri5's replayed steps give the exponent of its discrete map, and on a stiff scene
-// its step sits at the stability bound of the fast modes, where the map's multiplier along them
-// is ~1 instead of the flow's exp(lambda T) ~ 0: the heavy-journal rotor at 100 Hz (period-1,
+// is not part of the tangent; a bearing's metal contact that never closes does not count).
+// dopri5's replayed steps give the exponent of its discrete map, and on a stiff scene its step
+// sits at the stability bound of the fast modes, where the map's multiplier along them is ~1
+// instead of the flow's exp(lambda T) ~ 0: the heavy-journal rotor at 100 Hz (period-1,
 // ln max|mu| = -0.154 per revolution by central differences of bdf's map at 1e-12) gave +0.037
 // with replayed dopri5 steps, -0.155 from the variational equations. A state on dopri5's
 // attractor is a state on the flow's (within its tolerance), and the exponent is the flow's.
@@ -388,12 +389,13 @@ bool uses_variational_lyapunov(const Model& m, const RunResult& run) {
 
 // Largest Lyapunov exponent per revolution. bdf, and dopri5 without tangential springs: from
 // the variational equations solved by the stiff solver with the state (variational_lyapunov;
-// the two trajectories below only when no solver with a tangent is registered). A fixed-step RK4 run at constant speed that kept its
-// window's section states (OutputRequest::section_states) is itself the reference: only the
-// perturbed trajectory is integrated, from the window's first section, one revolution per
-// interval against the stored sections (the same discrete map: the same step on the same grid).
-// Otherwise both trajectories are integrated from the run's final state, the perturbed one
-// replaying the reference's adaptive steps.
+// the two trajectories below only when no solver with a tangent is registered). A fixed-step
+// RK4 run at constant speed that kept its window's section states
+// (OutputRequest::section_states) is itself the reference: only the perturbed trajectory is
+// integrated, from the window's first section, one revolution per interval against the stored
+// sections (the same discrete map: the same step on the same grid). Otherwise both
+// trajectories are integrated from the run's final state, the perturbed one replaying the
+// reference's adaptive steps.
 analysis::LyapunovResult lyapunov_exponent(const Model& m, const RunResult& run, double omega,
                                            double length, double tolerance) {
   const IntegratorKind kind = run.integrator;

@@ -92,7 +92,8 @@ TEST_F(Registered, LinearJeffcottMatchesTheClosedForm) {
     // The same estimator in closed form: transient 50 (sweep.cc), then lle.num_intervals.
     const double period = 2.0 * std::numbers::pi / omega;
     const Eigen::Matrix2d phi = damped_map(kXi, kOmegaN, period);
-    const Eigen::Matrix2d to_unit = Eigen::Vector2d(1.0 / kDelta, 1.0 / (kDelta * omega)).asDiagonal();
+    const Eigen::Matrix2d to_unit =
+        Eigen::Vector2d(1.0 / kDelta, 1.0 / (kDelta * omega)).asDiagonal();
     Eigen::Vector2d w(kDelta, 0.0);  // x and y alike: the norm is sqrt(2) times this one
     for (int i = 0; i < 50; ++i) w = phi * w;
     const double start = (to_unit * w).norm();
