@@ -60,7 +60,7 @@ constexpr double kMapDifference = 0.01;
 constexpr double kFloquetAgreement = 2e-3;
 constexpr double kSaltationShift = 0.03;
 
-class Registered : public ::testing::Test {
+class VariationalLyapunov : public ::testing::Test {
  protected:
   void SetUp() override { stiff::register_cvode(); }
   void TearDown() override { set_stiff_solver_factory(nullptr, nullptr); }
@@ -75,7 +75,7 @@ Eigen::Matrix2d damped_map(double zeta, double w, double period) {
   return phi;
 }
 
-TEST_F(Registered, LinearJeffcottMatchesTheClosedForm) {
+TEST_F(VariationalLyapunov, LinearJeffcottMatchesTheClosedForm) {
   using namespace rub_jeffcott;
   const auto model = compile_or_throw(testing::jeffcott(kM, kK, 2.0 * kXi * kM * kOmegaN,
                                                         kRho * kDelta * kM));
@@ -109,7 +109,7 @@ TEST_F(Registered, LinearJeffcottMatchesTheClosedForm) {
   }
 }
 
-TEST_F(Registered, RubJeffcottSignAndValueOfRk4) {
+TEST_F(VariationalLyapunov, RubJeffcottSignAndValueOfRk4) {
   using namespace rub_jeffcott;
   const auto model = compile_or_throw(scene(false));
   const std::vector<double> ratios = {1.20, 1.05};
@@ -161,7 +161,7 @@ double log_max_multiplier(const Model& m, const State& s, double omega,
   return std::log(jac.eigenvalues().cwiseAbs().maxCoeff());
 }
 
-TEST_F(Registered, ContactDampingNeedsTheSaltation) {
+TEST_F(VariationalLyapunov, ContactDampingNeedsTheSaltation) {
   using namespace rub_jeffcott;
   Scene sc = scene(false);
   sc.contacts[0].law.restitution = 0.8;
@@ -193,7 +193,7 @@ TEST_F(Registered, ContactDampingNeedsTheSaltation) {
   EXPECT_GT(std::fabs(without.exponent - floquet), kSaltationShift);
 }
 
-TEST_F(Registered, Dopri5OnAStiffRotorGetsTheFlowsExponent) {
+TEST_F(VariationalLyapunov, Dopri5OnAStiffRotorGetsTheFlowsExponent) {
   // The heavy-journal rotor of tests/bench (film eigenvalue ~ -1.2e6 1/s) at 100 Hz, period-1:
   // dopri5's replayed steps gave +0.037 per revolution (its discrete map's multiplier along the
   // stability-limited film modes is ~1); the exponent of a dopri5 run is now the variational
@@ -227,7 +227,7 @@ TEST_F(Registered, Dopri5OnAStiffRotorGetsTheFlowsExponent) {
   EXPECT_NEAR(lle.exponent, floquet, kStandardErrors * lle.standard_error + kFloquetAgreement);
 }
 
-TEST_F(Registered, ContinuousContactAgreesWithTheMap) {
+TEST_F(VariationalLyapunov, ContinuousContactAgreesWithTheMap) {
   // No contact damping: the field is continuous at the onsets, the saltation vanishes.
   using namespace rub_jeffcott;
   const auto model = compile_or_throw(scene(false));
