@@ -786,12 +786,16 @@ int cmd_stiff(int argc, char** argv) {
                    hz, info.lateral_modes, info.torsion_modes, m.num_dof, reduced.back().num_dof,
                    seconds_since(t0), info.lateral_dropped_min_hz, info.torsion_dropped_min_hz);
     }
+    // Per cutoff: the method automatic picks for the reduced model, and the leapfrog at its
+    // automatic step (today's full-model choice) on it.
     for (std::size_t k = 0; k < cutoffs.size(); ++k) {
-      settings.push_back({IntegratorKind::automatic, 0, 1e-6});
-      models.push_back(&reduced[k]);
-      std::ostringstream os;
-      os << " reduced " << cutoffs[k] << " Hz";
-      suffix.push_back(os.str());
+      for (IntegratorKind kind : {IntegratorKind::automatic, IntegratorKind::leapfrog}) {
+        settings.push_back({kind, 0, kind == IntegratorKind::automatic ? 1e-6 : 0.0});
+        models.push_back(&reduced[k]);
+        std::ostringstream os;
+        os << " reduced " << cutoffs[k] << " Hz";
+        suffix.push_back(os.str());
+      }
     }
     std::vector<std::vector<double>> walls(settings.size());
     std::vector<core::RunResult> last(settings.size());
