@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "core/model/shaft_modal_reduction.h"
 #include "core/run/integrators/dopri5.h"
 #include "core/run/integrators/integrator.h"
 #include "core/run/simulate.h"
@@ -86,6 +87,29 @@ TEST(Allocation, StepAllocatesNothing) {
     g_allocations = 0;
     g_counting = true;
     for (int i = 0; i < 20000; ++i) step(*model, s, ws);
+    g_counting = false;
+    EXPECT_EQ(g_allocations.load(), 0) << integrator_name(kind);
+    EXPECT_EQ(ws.fault, StepFault::none) << integrator_name(kind);
+  }
+}
+
+// A Craig-Bampton reduced model (dense shaft block, accelerations() with M_r^-1) too.
+TEST(Allocation, ReducedShaftStepAllocatesNothing) {
+  auto full = compile_or_throw(everything());
+  const Model model = reduce_shafts(*full, {1e5});
+  ASSERT_FALSE(model.reduced_blocks.empty());
+  ASSERT_GT(model.reduced_blocks[0].num_modes, 0);
+  for (IntegratorKind kind : {IntegratorKind::leapfrog, IntegratorKind::rk4}) {
+    RunConfig cfg;
+    cfg.speed_rpm = 6000.0;
+    State s = initial_state(model, cfg);
+    Workspace ws(model);
+    ws.drive.omega_run = rpm_to_rad_s(6000.0);
+    start_integration(model, kind, 1e-6, s, ws);
+    for (int i = 0; i < 2000; ++i) step(model, s, ws);
+    g_allocations = 0;
+    g_counting = true;
+    for (int i = 0; i < 20000; ++i) step(model, s, ws);
     g_counting = false;
     EXPECT_EQ(g_allocations.load(), 0) << integrator_name(kind);
     EXPECT_EQ(ws.fault, StepFault::none) << integrator_name(kind);
