@@ -164,6 +164,11 @@ int simulate_main(int argc, char** argv) {
     args.errors.push_back("--shaft-reduction: the cutoff must be a frequency > 0 Hz, got " +
                           std::to_string(*reduction_hz));
   }
+  if (reduction_hz && args.get("integrator") == std::optional<std::string>("bdf")) {
+    args.errors.push_back(
+        "--shaft-reduction: not with --integrator bdf (its Jacobian assumes a diagonal mass; "
+        "use automatic, leapfrog, rk4 or dopri5)");
+  }
   if (auto v = args.integer("decimation", 1)) outputs["orbit_decimation"] = *v;
   outputs["orbit_elements"] = element_list(args.get("orbit").value_or("all"), *scene.value);
   outputs["poincare_elements"] = element_list(args.get("poincare").value_or("all"), *scene.value);
