@@ -504,71 +504,80 @@ class FixedStepRun {
   // that does not resolve it can settle on another attractor) and one revolution before the
   // transient ends (before the monitor or the window sees a section: oil whip grows late). The
   // early checks hold dt vs dt/2 over one revolution to the tolerance, the last one the
-  // attractor's error (attractor_error, over kAttractorRevolutions); the step is refined until a
-  // check passes, at consecutive sections, and after a refinement at the last check the
-  // transient goes on kSettleRevolutions. At a limit (the steps/rev cap, kPilotIterations
-  // refinements, the round-off floor) the run goes on with a warning naming the error reached.
-  // False when the check was stopped (cancel flag or step budget: the status is set, the run
-  // loop ends at its next turn).
+  // attractor's error (attractor_error, over kAttractorRevolutions). A check that fails refines
+  // the step and is repeated from the same state until it passes (so two estimates differ by
+  // the step alone: a refinement that does not reduce it has reached the round-off floor);
+  // after a refinement at the last check the transient goes on kSettleRevolutions. At a limit
+  // (the steps/rev cap, kPilotIterations refinements, the round-off floor) the run goes on with
+  // a warning naming the error reached. False when the check was stopped (cancel flag or step
+  // budget: the status is set, the run loop ends at its next turn).
   bool verify_on_attractor(const State& at, double ts, std::int64_t k) {
     const bool last = k >= final_check_;
-    const int revolutions = last ? kAttractorRevolutions : 1;
-    const HalvingError h =
-        step_halving_error(m_, kind_, ws_.drive, dt_nominal_, revolutions * spr_, at,
-                           error_length_scale(m_), ctx_.stop, revolutions);
-    if (ctx_.stop.stop()) {
-      stopped(ctx_.stop, ws_, at, spr_, r_);
-      return false;
-    }
-    const AttractorError e = attractor_error(h);
-    const bool met = e.value <= tolerance_;
-    const bool at_cap = spr_ >= static_cast<int>(kMaxStepsPerRevolution);
-    const bool round_off = verifications_ > 0 && refined_from_revolutions_ == revolutions &&
-                           std::isfinite(e.value) && e.value > kRoundOffGain * refined_from_error_;
-    if (met || at_cap || round_off || verifications_ >= kPilotIterations) {
-      r_.resolution_error = std::isfinite(e.value) ? e.value : -1.0;
-      if (!met) {
-        tolerance_not_met(e, revolutions, at_cap, round_off);
-      } else if (last && e.expanding) {
-        r_.warnings.push_back(
-            "the motion separates nearby states (dt vs dt/2 grows to " + fmt(e.over_revolutions) +
-            " in " + std::to_string(revolutions) +
-            " revolutions: chaotic, or still a transient): there is no pointwise attractor error; "
-            "the tolerance holds the one-revolution error (" + fmt(e.value) + ")");
+    // Not longer than the run's window (a 3-revolution run is not checked over 4).
+    const int revolutions =
+        last ? static_cast<int>(std::clamp<std::int64_t>(line_.keep(), 1, kAttractorRevolutions))
+             : 1;
+    const int spr0 = spr_;
+    double previous = kInf;  // the estimate before this check's last refinement
+    for (;;) {
+      const HalvingError h =
+          step_halving_error(m_, kind_, ws_.drive, dt_nominal_, revolutions * spr_, at,
+                             error_length_scale(m_), ctx_.stop, revolutions);
+      if (ctx_.stop.stop()) {
+        stopped(ctx_.stop, ws_, at, spr_, r_);
+        return false;
       }
-      if (last || !met) {
-        verified_ = true;
-      } else {
-        ++checkpoint_;
-        verify_k_ = checkpoint_ < kNumEarlyChecks
-                        ? std::min(final_check_, line_.first_section() + kEarlyChecks[checkpoint_])
-                        : final_check_;
+      const AttractorError e = attractor_error(h);
+      const bool met = e.value <= tolerance_;
+      const bool at_cap = spr_ >= static_cast<int>(kMaxStepsPerRevolution);
+      const bool round_off = std::isfinite(e.value) && e.value > kRoundOffGain * previous;
+      if (met || at_cap || round_off || verifications_ >= kPilotIterations) {
+        r_.resolution_error = std::isfinite(e.value) ? e.value : -1.0;
+        if (!met) {
+          tolerance_not_met(e, revolutions, at_cap, round_off, previous);
+        } else if (last && e.expanding) {
+          r_.warnings.push_back(
+              "the motion separates nearby states (dt vs dt/2 grows to " +
+              fmt(e.over_revolutions) + " in " + std::to_string(revolutions) +
+              " revolutions: chaotic, or still a transient): there is no pointwise attractor "
+              "error; the tolerance holds the one-revolution error (" + fmt(e.value) + ")");
+        }
+        break;
       }
-      return true;
+      ++verifications_;
+      previous = e.value;
+      refined_from_spr_ = spr_;
+      spr_ = refined_steps(spr_, e.value, tolerance_, kind_);
+      dt_nominal_ = ctx_.period / spr_;
+      r_.warnings.push_back(
+          "step refined at t = " + fmt(ts) + " s (dt vs dt/2 on the attractor: " + fmt(e.value) +
+          (last ? " over " + std::to_string(revolutions) + " revolutions" : " over a revolution") +
+          " > tolerance " + fmt(tolerance_) + "): " + std::to_string(refined_from_spr_) +
+          " -> " + std::to_string(spr_) + " steps/rev");
     }
-    ++verifications_;
-    verify_k_ = k + 1;
-    const int old_spr = spr_;
-    refined_from_error_ = e.value;
-    refined_from_spr_ = old_spr;
-    refined_from_revolutions_ = revolutions;
-    spr_ = refined_steps(spr_, e.value, tolerance_, kind_);
-    dt_nominal_ = ctx_.period / spr_;
-    apply_bounds(dt_nominal_);
-    rec_.retune(spr_);
-    r_.step_limited_by = "accuracy (h vs h/2 on the attractor)";
-    r_.warnings.push_back(
-        "step refined at t = " + fmt(ts) + " s (dt vs dt/2 on the attractor: " + fmt(e.value) +
-        (last ? " over " + std::to_string(revolutions) + " revolutions" : " over a revolution") +
-        " > tolerance " + fmt(tolerance_) + "): " + std::to_string(old_spr) + " -> " +
-        std::to_string(spr_) + " steps/rev");
-    line_.restart();
-    if (last) line_.defer_recording(k + kSettleRevolutions);
+    if (spr_ != spr0) {
+      apply_bounds(dt_nominal_);
+      rec_.retune(spr_);
+      r_.step_limited_by = "accuracy (h vs h/2 on the attractor)";
+      line_.restart();
+      // A run that discards a transient settles on the refined step's attractor first (one
+      // that records from its start, discard 0, does not).
+      if (last && k > line_.first_section()) line_.defer_recording(k + kSettleRevolutions);
+    }
+    if (last || verifications_ >= kPilotIterations) {
+      verified_ = true;
+    } else {
+      ++checkpoint_;
+      verify_k_ = checkpoint_ < kNumEarlyChecks
+                      ? std::min(final_check_, line_.first_section() + kEarlyChecks[checkpoint_])
+                      : final_check_;
+    }
     return true;
   }
 
   // The warning of a check on the attractor that stopped at a limit above the tolerance.
-  void tolerance_not_met(const AttractorError& e, int revolutions, bool at_cap, bool round_off) {
+  void tolerance_not_met(const AttractorError& e, int revolutions, bool at_cap, bool round_off,
+                         double previous) {
     std::string limit;
     if (!std::isfinite(e.value)) {
       limit = "the step is unstable (dt or dt/2 diverges)";
@@ -576,8 +585,8 @@ class FixedStepRun {
       limit = "the cap of " + fmt(kMaxStepsPerRevolution) + " steps/rev";
     } else if (round_off) {
       limit = "refining " + std::to_string(refined_from_spr_) + " -> " + std::to_string(spr_) +
-              " steps/rev did not reduce it (" + fmt(refined_from_error_) + " -> " +
-              fmt(e.value) + "): the round-off floor, or a motion that changes with the step";
+              " steps/rev did not reduce it (" + fmt(previous) + " -> " + fmt(e.value) +
+              "): the round-off floor";
     } else {
       limit = std::to_string(kPilotIterations) + " refinements";
     }
@@ -676,9 +685,7 @@ class FixedStepRun {
   bool verified_;
   const double tolerance_;
   int verifications_ = 0;
-  double refined_from_error_ = kInf;  // the estimate that made the last refinement
-  int refined_from_spr_ = 0;
-  int refined_from_revolutions_ = 0;
+  int refined_from_spr_ = 0;  // the steps/rev before the last refinement
   const std::int64_t final_check_;
   int checkpoint_ = 0;  // kEarlyChecks[checkpoint] revolutions into the run, then final_check
   std::int64_t verify_k_;

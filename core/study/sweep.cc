@@ -62,9 +62,10 @@ constexpr double kSecondsPerTermEvaluation = 2.0e-8;
 // An unbalance (a sin/cos pair and two adds) costs a fraction of that: 1001 unbalances on the
 // Adiletta rig ran 18x the rig with one (tests/api/cost_estimate_test.cc).
 constexpr double kUnbalanceTermWeight = 0.2;
-// Steps of the dt vs dt/2 checks of a fixed-step run, in revolutions of its step: the pilot and
-// the checks on the attractor (automatic), or the final 4-revolution check, each 3x its span.
-constexpr double kCheckRevolutions = 12.0;
+// Steps of the dt vs dt/2 checks of a fixed-step run, in revolutions of its step, each 3x its
+// span: automatic's pilot and two early checks (one revolution each) and the last check on the
+// attractor (4 revolutions), or the final 4-revolution check of a given step.
+constexpr double kCheckRevolutions = 21.0;
 // A run's step budget (RunHooks::max_steps): this many times its estimated steps, at least
 // kStepBudgetFloor. Refinements of a legitimate run stay well inside (the pilot's accuracy
 // refinement of the Adiletta rig is 2-4x the stability estimate); a run that needs 20x more
@@ -132,27 +133,22 @@ Eigen::MatrixXd section_points(const PoincareSeries& p, double length, double om
   return pts;
 }
 
-struct MapError {
-  double poincare = std::numeric_limits<double>::quiet_NaN();  // Poincare units, max norm
-  double position = std::numeric_limits<double>::quiet_NaN();  // error_length_scale units
-};
+}  // namespace
 
-// The one-revolution error of a dopri5 or bdf run on its attractor (see kMapErrorRevolutions),
-// from the run's final state; NaN when a revolution failed or the method is not adaptive.
-MapError map_error(const Model& m, const RunResult& run, int obs, double omega, double length,
-                   double tolerance) {
+// See sweep.h (the constants: kMapErrorRevolutions, kMapErrorTightening).
+MapError map_error(const Model& m, IntegratorKind kind, int steps_per_revolution, const State& at,
+                   int obs, double omega, double length, double tolerance) {
   MapError out;
-  const IntegratorKind kind = run.integrator;
   if ((kind != IntegratorKind::dopri5 && kind != IntegratorKind::bdf) || obs < 0 ||
-      !(omega > 0.0) || run.status != RunStatus::completed || run.final_state.q.size() == 0) {
+      !(omega > 0.0) || at.q.size() == 0) {
     return out;
   }
   const double tol = tolerance > 0.0 ? tolerance : detail::kDefaultTolerance;
-  RevolutionAdvancer at_run(m, kind, run.steps_per_revolution, omega, tol);
-  RevolutionAdvancer tight(m, kind, run.steps_per_revolution, omega, tol / kMapErrorTightening);
+  RevolutionAdvancer at_run(m, kind, steps_per_revolution, omega, tol);
+  RevolutionAdvancer tight(m, kind, steps_per_revolution, omega, tol / kMapErrorTightening);
   const double scale = error_length_scale(m), vscale = length * omega;
   const int d = m.dof[obs];
-  State x = run.final_state;
+  State x = at;
   tight.prepare(x);
   double poincare = 0.0, position = 0.0;
   for (int r = 0; r < kMapErrorRevolutions; ++r) {
@@ -172,6 +168,16 @@ MapError map_error(const Model& m, const RunResult& run, int obs, double omega, 
   out.poincare = poincare;
   out.position = position;
   return out;
+}
+
+namespace {
+
+// The same from a completed run's final state.
+MapError map_error(const Model& m, const RunResult& run, int obs, double omega, double length,
+                   double tolerance) {
+  if (run.status != RunStatus::completed) return MapError{};
+  return map_error(m, run.integrator, run.steps_per_revolution, run.final_state, obs, omega,
+                   length, tolerance);
 }
 
 SpeedResult run_speed(const JobDesc& job, const Model& m, double rpm, const State* start,
@@ -214,18 +220,36 @@ SpeedResult run_speed(const JobDesc& job, const Model& m, double rpm, const Stat
     analysis::PeriodOptions po;
     po.max_period = job.analysis.max_period;
     po.tolerance = job.run.convergence_tolerance;
-    hooks.transient_done = [&, d, scale, po](int, const State& s) {
+    // dopri5 and bdf: the sections scatter by the map error (see the period test below), so
+    // the monitor's tolerance follows it too, measured once, from the state at its first look
+    // (with the fixed tolerance a stable orbit never converged: it ran to the cap).
+    const IntegratorKind kind = cfg.integrator == IntegratorKind::automatic
+                                    ? choose_integrator(m, cfg, omega).kind
+                                    : cfg.integrator;
+    const bool adaptive = kind == IntegratorKind::dopri5 || kind == IntegratorKind::bdf;
+    const double nearly_periodic = kNearlyPeriodicFactor * po.tolerance;
+    hooks.transient_done = [&, d, scale, po, kind, adaptive, nearly_periodic](
+                               int, const State& s) mutable {
       if (d < 0) return true;
       window.push_back({s.q[d] / scale, s.q[d + 1] / scale, s.v[d] / (scale * omega),
                         s.v[d + 1] / (scale * omega)});
       if (static_cast<int>(window.size()) > kConvergenceWindow) window.pop_front();
       if (static_cast<int>(window.size()) < kConvergenceWindow) return false;
       if (++checks % kConvergenceStride != 0 && checks != 1) return false;
+      if (adaptive && checks == 1) {
+        const MapError me = map_error(m, kind, cfg.steps_per_revolution, s, obs, omega, scale,
+                                      cfg.tolerance);
+        if (std::isfinite(me.poincare)) {
+          po.tolerance = std::max(po.tolerance, kMapErrorsPerTolerance * me.poincare);
+        }
+      }
       Eigen::MatrixXd pts(kConvergenceWindow, 4);
       for (int k = 0; k < kConvergenceWindow; ++k) pts.row(k) = window[k].transpose();
       const analysis::ConvergenceCheck c = analysis::converged(pts, po);
+      // Nearly periodic: within kNearlyPeriodicFactor of the job's tolerance (not of a widened
+      // one: a torus's or chaos's mismatch, 0.04-1.2, is not a slow convergence).
       if (c.verdict == analysis::ConvergenceVerdict::stationary &&
-          c.mismatch < kNearlyPeriodicFactor * po.tolerance) {
+          c.mismatch < nearly_periodic) {
         return false;  // nearly periodic: still converging
       }
       if (c.converged) out.transient_converged = true;

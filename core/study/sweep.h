@@ -15,6 +15,7 @@
 
 #include <atomic>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -72,6 +73,19 @@ struct JobCost {
   double estimated_seconds = 0.0; // from a per-step cost constant of this machine class
 };
 JobCost estimate_cost(const JobDesc& job, const Model& model);
+
+// The one-revolution error of a dopri5 or bdf run (method `kind`) on its attractor: from `at`,
+// 4 revolutions at `tolerance` (<= 0: the default) against 4 at 100x tighter, each revolution
+// restarted from the tighter one's state; the max difference of the observed element `obs` in
+// Poincare units (positions / length, velocities / (length omega)) and of every translational
+// position in error_length_scale units. NaN when a revolution failed or the method is not
+// adaptive. The sweep widens its period test and its transient monitor to 30 map errors.
+struct MapError {
+  double poincare = std::numeric_limits<double>::quiet_NaN();  // Poincare units, max norm
+  double position = std::numeric_limits<double>::quiet_NaN();  // error_length_scale units
+};
+MapError map_error(const Model& m, IntegratorKind kind, int steps_per_revolution, const State& at,
+                   int obs, double omega, double length, double tolerance);
 
 // Largest Lyapunov exponent per revolution of a completed run at omega [rad/s] (the sweep's
 // classifier input; Benettin, kLyapunovSeparation = 1e-9 of `length` [m], the observed element's

@@ -113,7 +113,7 @@ TEST(AutomaticTolerance, TighterToleranceGivesASmallerErrorWithinIt) {
 TEST(AutomaticTolerance, BelowTheRoundOffFloorTheRunSaysSo) {
   const auto model = journal_model();
   constexpr double kBelowRoundOff = 1e-16;  // positions carry ~1e-16 relative round-off
-  const RunResult r = run(*model, IntegratorKind::automatic, kBelowRoundOff, 30, 4);
+  const RunResult r = run(*model, IntegratorKind::automatic, kBelowRoundOff, 3, 2);
   ASSERT_EQ(r.status, RunStatus::completed) << "a limit of the check is no failure of the run";
   const auto w = std::find_if(r.warnings.begin(), r.warnings.end(), [](const std::string& s) {
     return s.rfind("tolerance not met:", 0) == 0;
