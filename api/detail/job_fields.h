@@ -91,8 +91,9 @@ void visit_numerics(V& v, C& c) {
            .unit = "-",
            .min = 0.0});
   v.field("tolerance", c.tolerance,
-          {.description = "Local error tolerance of adaptive methods, in units of the "
-                          "clearance",
+          {.description = "Accuracy asked of automatic, dopri5 and bdf, in units of the "
+                          "clearance: dopri5's local error tolerance; bdf and automatic's fixed "
+                          "step hold their estimate of the Poincare (attractor) error to it",
            .unit = "-",
            .min = 0.0,
            .exclusive_min = true});

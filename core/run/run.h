@@ -113,10 +113,12 @@ struct RunResult {
   IntegratorKind integrator = IntegratorKind::automatic;  // the method actually used (a run
                                        // always resolves `automatic`; integrator_name() at the edge)
   std::string integrator_reason;       // why (automatic: the scene's regime and the rule)
-  double resolution_error = -1.0;      // fixed step: the last dt vs dt/2 check, positions after
-                                       // the checked span (automatic: one revolution on the
-                                       // attractor; a given step: 4 revolutions from the window
-                                       // start), units of the length scale (< 0: not checked);
+  double resolution_error = -1.0;      // fixed step: the last dt vs dt/2 check, positions, units
+                                       // of the length scale (< 0: not checked); automatic: the
+                                       // attractor's error estimate of its last check (largest
+                                       // difference after 1..4 revolutions on the attractor; an
+                                       // expanding map: after 1-2); a given step: 4 revolutions
+                                       // from the window start;
                                        // dopri5/bdf in a sweep: one revolution at the run's
                                        // tolerance vs 100x tighter (sweep.cc map_error)
   double speed_rpm = 0.0;

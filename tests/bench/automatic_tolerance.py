@@ -38,13 +38,18 @@ def run(binary, scene, rpm, revs, discard, element, extra, tmp):
     return summary, {k: v["values"] for k, v in series.items()}
 
 
-def error(a, ref, c, w):
-    n = min(len(a["x"]), len(ref["x"]))
-    worst = 0.0
-    for k in range(n):
-        for key, scale in (("x", c), ("y", c), ("vx", c * w), ("vy", c * w)):
-            worst = max(worst, abs(a[key][k] - ref[key][k]) / scale)
-    return worst
+def error(a, ref, c, w, period, keys=("x", "y", "vx", "vy")):
+    """Max over the sections of the max-norm difference, best phase of a period-n set."""
+    n = min(len(a["x"]), len(ref["x"])) - period + 1
+    best = float("inf")
+    for shift in range(period):
+        worst = 0.0
+        for k in range(n):
+            for key in keys:
+                scale = c if key in ("x", "y") else c * w
+                worst = max(worst, abs(a[key][k + shift] - ref[key][k]) / scale)
+        best = min(best, worst)
+    return best
 
 
 def main():
@@ -59,6 +64,7 @@ def main():
     ap.add_argument("--integrator", default="automatic")
     ap.add_argument("--reference", choices=["dopri5", "rk4"], default="dopri5")
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--period", type=int, default=1, help="period of the orbit (phase search)")
     a = ap.parse_args()
     scene = json.load(open(a.scene))
     c = scene["bearings"][0]["clearance"]
@@ -79,15 +85,16 @@ def main():
                 last[t] = (s, pts)
         print(f"scene {os.path.basename(a.scene)} {rpm:g} rpm, {a.integrator}, reference "
               f"{' '.join(ref_args)}, {a.revolutions} sections after {a.discard} revolutions")
-        print("| tolerance | integrator | steps/rev | Poincare error [C] | within | "
+        print("| tolerance | integrator | steps/rev | Poincare error [C] | within | positions only | "
               "resolution_error | wall [s] | warnings |")
-        print("|---|---|---|---|---|---|---|---|")
+        print("|---|---|---|---|---|---|---|---|---|")
         for t in tols:
             s, pts = last[t]
-            e = error(pts, ref, c, w)
+            e = error(pts, ref, c, w, a.period)
+            ep = error(pts, ref, c, w, a.period, ("x", "y"))
             warn = "; ".join(x for x in s.get("warnings", []) if "tolerance" in x) or "-"
             print(f"| {t:g} | {s['integrator']} | {s['steps_per_revolution']} | {e:.2g} | "
-                  f"{'yes' if e <= t else 'NO'} | {s.get('resolution_error', float('nan')):.2g} | "
+                  f"{'yes' if e <= t else 'NO'} | {ep:.2g} | {s.get('resolution_error', float('nan')):.2g} | "
                   f"{statistics.median(walls[t]):.3f} | {warn} |", flush=True)
 
 
