@@ -26,9 +26,13 @@ STYLE = {
     "rk4": ("tab:green", "s", 4),
     "dopri5": ("tab:red", "^", 5),
     "bdf": ("tab:purple", "D", None),
+    # multi_span only: the Craig-Bampton reduced shaft (--shaft-reduction), one point per cutoff;
+    # its error is the reduction's model error against the full model's reference.
+    "craig_bampton": ("tab:orange", "P", None),
 }
 ORDER_LABEL = {"central_difference": "1", "leapfrog": "2", "rk4": "4", "dopri5": "5(4)",
-               "bdf": "1-5, variable"}
+               "bdf": "1-5, variable",
+               "craig_bampton": "reduced model, by cutoff"}
 
 
 def num(x):
@@ -57,7 +61,7 @@ def plot_scene(path, out_dir, md):
             continue
         for ax, key in zip(axes, ("wall_s", "evals_per_rev")):
             ax.loglog([num(r[key]) for r in pts], [num(r["err_poincare"]) for r in pts],
-                      marker=marker, color=color, label=f"{method} (order {ORDER_LABEL[method]})")
+                      marker=marker, color=color, label=f"{method} ({ORDER_LABEL[method]})" if method == "craig_bampton" else f"{method} (order {ORDER_LABEL[method]})")
         # The nominal order as a thin dashed slope through the method's first point, over a
         # decade of evaluations: a ladder that runs parallel to it converges at its order.
         n0, e0 = num(pts[0]["evals_per_rev"]), num(pts[0]["err_poincare"])
@@ -87,10 +91,12 @@ def plot_scene(path, out_dir, md):
     axes[1].legend(fontsize=8)
     fig.suptitle(f"{scene}: work-precision (hollow: automatic step of the method; *: integrator automatic)")
     fig.tight_layout()
-    fig.savefig(os.path.join(out_dir, f"wp_{scene}.png"), dpi=90)
+    # Named after the CSV (wp_multi_span_stiff.csv and wp_multi_span.csv share a scene).
+    stem = os.path.splitext(os.path.basename(path))[0]
+    fig.savefig(os.path.join(out_dir, f"{stem}.png"), dpi=90)
     plt.close(fig)
 
-    md.write(f"\n### {scene}\n\n")
+    md.write(f"\n### {scene} (`{os.path.basename(path)}`)\n\n")
     if floor:
         md.write(f"Reference floor ({floor['setting']}): Poincare {fmt(floor['err_poincare'])}, "
                  f"amplitude {fmt(floor['err_amplitude'])}, peak force {fmt(floor['err_peak_force'])}, "
