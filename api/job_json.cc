@@ -8,6 +8,7 @@
 #include "api/detail/compile_scene.h"
 #include "api/detail/job_fields.h"
 #include "api/json_text.h"
+#include "core/model/shaft_modal_reduction.h"
 
 namespace rotordem::api {
 
@@ -123,6 +124,29 @@ std::vector<double> expand_speed_range(double from, double to, double step) {
   return speeds;
 }
 
+namespace {
+
+// numerics.shaft_reduction_hz > 0: the compiled model is replaced by its reduction (every path
+// that runs a job loads it here: CLI sweep, the server's workers, broker workers).
+void reduce_shafts_if_asked(const detail::JobNumericsInput& in, const core::RunConfig& numerics,
+                            LoadResult<core::JobDesc>& result) {
+  if (!(in.shaft_reduction_hz > 0.0) || !result.model) return;
+  const std::string pointer = "/numerics/shaft_reduction_hz";
+  if (numerics.integrator == core::IntegratorKind::bdf) {
+    result.errors.push_back({pointer, "not with integrator bdf: its Jacobian assumes a diagonal "
+                                      "mass matrix (use automatic, dopri5, rk4 or leapfrog)"});
+    return;
+  }
+  try {
+    result.model = std::make_shared<const core::Model>(
+        core::reduce_shafts(*result.model, {in.shaft_reduction_hz}));
+  } catch (const std::invalid_argument& e) {
+    result.errors.push_back({pointer, e.what()});
+  }
+}
+
+}  // namespace
+
 LoadResult<core::JobDesc> load_job(const nlohmann::json& doc, const JobLimits& limits) {
   LoadResult<core::JobDesc> result;
   detail::JobInput input;
@@ -145,6 +169,7 @@ LoadResult<core::JobDesc> load_job(const nlohmann::json& doc, const JobLimits& l
       check_element_name(job.analysis.element, known, "/analysis/element", result.errors);
     }
     detail::compile_scene(input.scene, "/scene", result.model, result.errors, result.warnings);
+    reduce_shafts_if_asked(input.numerics, job.numerics, result);
   }
   job.scene = std::move(input.scene);
   if (result.ok()) {

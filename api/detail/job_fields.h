@@ -32,6 +32,9 @@ struct SweepInput {
 // discard_revolutions and duration (the sweep and `run` set those).
 struct JobNumericsInput {
   core::RunConfig config;
+  // > 0: load_job replaces the compiled model by its Craig-Bampton reduction at this cutoff
+  // (core/model/shaft_modal_reduction.h), as `rotordem simulate --shaft-reduction` does.
+  double shaft_reduction_hz = 0.0;
 };
 
 struct JobInput {
@@ -120,6 +123,16 @@ struct FieldsOf<JobNumericsInput> {
   template <class V, class N>
   static void visit(V& v, N& n) {
     visit_numerics(v, n.config);
+    v.field("shaft_reduction_hz", n.shaft_reduction_hz,
+            {.description = "0: the full model. > 0: every continuous shaft is reduced "
+                            "(Craig-Bampton): stations and every node a force acts on stay "
+                            "physical, the meshed interior nodes become fixed-interface modes "
+                            "up to this cutoff (results carry SHAFT/modeK instead of them). "
+                            "Faster on stiff shafts at a model error against the full model "
+                            "that the job does not measure (tests/bench/README.md); not with "
+                            "integrator bdf",
+             .unit = "Hz",
+             .min = 0.0});
   }
 };
 

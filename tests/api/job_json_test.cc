@@ -200,5 +200,48 @@ TEST(RunConfigJson, RangesAreChecked) {
   EXPECT_TRUE(has_issue(result.errors, "/revolutions", "must be > 0, got 0"));
 }
 
+
+// numerics.shaft_reduction_hz: the job's model is the Craig-Bampton reduction of the compiled
+// scene (every path that runs a job loads it through load_job); bad values and bdf are refused
+// at the field's pointer.
+json turbine_job(const json& numerics) {
+  json job;
+  job["name"] = "turbine_reduced";
+  job["scene"] = read_json(source_path("api/examples/turbine_generator.json"));
+  job["sweep"] = {{"speeds_rpm", {3000.0}}};
+  job["run"] = {{"revolutions", 4}, {"discard_revolutions", 0}};
+  job["numerics"] = numerics;
+  return job;
+}
+
+TEST(JobJson, ShaftReductionReplacesTheModelByItsReduction) {
+  const auto full = load_job(turbine_job(json::object()));
+  ASSERT_TRUE(full.ok()) << format_issues(full.errors);
+  EXPECT_FALSE(full.model->reduction.active);
+  const auto reduced = load_job(turbine_job({{"shaft_reduction_hz", 2000.0}}));
+  ASSERT_TRUE(reduced.ok()) << format_issues(reduced.errors);
+  EXPECT_TRUE(reduced.model->reduction.active);
+  EXPECT_LT(reduced.model->num_dof, full.model->num_dof);
+  EXPECT_LT(reduced.model->num_elements, full.model->num_elements);
+  EXPECT_GE(reduced.model->element_index("journal_1"), 0);
+  EXPECT_LT(reduced.model->element_index("train/node5"), 0);  // interior nodes are modes now
+}
+
+TEST(JobJson, ShaftReductionRefusalsNameTheField) {
+  const std::string pointer = "/numerics/shaft_reduction_hz";
+  const auto negative = load_job(turbine_job({{"shaft_reduction_hz", -5.0}}));
+  EXPECT_FALSE(negative.ok());
+  EXPECT_TRUE(has_issue(negative.errors, pointer, "")) << format_issues(negative.errors);
+  const auto bdf = load_job(turbine_job({{"shaft_reduction_hz", 2000.0}, {"integrator", "bdf"}}));
+  EXPECT_FALSE(bdf.ok());
+  EXPECT_TRUE(has_issue(bdf.errors, pointer, "bdf")) << format_issues(bdf.errors);
+  json no_shaft = sweep_job();  // the Adiletta rig: rigid links, no continuous shaft
+  no_shaft["numerics"]["shaft_reduction_hz"] = 2000.0;
+  const auto rig = load_job(no_shaft);
+  EXPECT_FALSE(rig.ok());
+  EXPECT_TRUE(has_issue(rig.errors, pointer, "no continuous shaft")) << format_issues(rig.errors);
+  EXPECT_FALSE(rig.model) << "a refused job carries no model";
+}
+
 }  // namespace
 }  // namespace rotordem::api
