@@ -102,16 +102,36 @@ void fill_multipliers(const MatrixXd& pzz, BranchPoint& bp) {
   bp.stable = bp.num_unstable == 0;
 }
 
-// The tangent: [P_z - I, P_u; t_prev^T] t = [0; 1], normalised and oriented along t_prev.
-VectorXd tangent_of(const MatrixXd& pzz, const VectorXd& pu, const VectorXd& t_prev) {
-  const int n = static_cast<int>(pzz.rows());
+// The bordered matrix of the continuation: [P_z - I, P_u; t^T] ((n+1) x (n+1)).
+MatrixXd bordered_matrix(const MatrixXd& pzz, const VectorXd& pu, const VectorXd& t) {
+  const Eigen::Index n = pzz.rows();
   MatrixXd a(n + 1, n + 1);
   a.topLeftCorner(n, n) = pzz - MatrixXd::Identity(n, n);
   a.topRightCorner(n, 1) = pu;
-  a.bottomRows(1) = t_prev.transpose();
+  a.bottomRows(1) = t.transpose();
+  return a;
+}
+
+// One Newton update of a pseudo-arclength corrector, y = (z, u): the bordered matrix times dy
+// = (-(P(z) - z), -t . (y - y_pred)) (the last row holds y on the hyperplane through y_pred
+// normal to t). False when the update is not finite.
+bool bordered_newton_update(const VectorXd& z, const VectorXd& pz, const MatrixXd& pzz,
+                            const VectorXd& pu, const VectorXd& t, const VectorXd& y_pred,
+                            VectorXd& y) {
+  const Eigen::Index n = z.size();
+  VectorXd rhs(n + 1);
+  rhs.head(n) = -(pz - z);
+  rhs[n] = -t.dot(y - y_pred);
+  y += bordered_matrix(pzz, pu, t).fullPivLu().solve(rhs);
+  return y.allFinite();
+}
+
+// The tangent: [P_z - I, P_u; t_prev^T] t = [0; 1], normalised and oriented along t_prev.
+VectorXd tangent_of(const MatrixXd& pzz, const VectorXd& pu, const VectorXd& t_prev) {
+  const Eigen::Index n = pzz.rows();
   VectorXd rhs = VectorXd::Zero(n + 1);
   rhs[n] = 1.0;
-  VectorXd t = a.fullPivLu().solve(rhs);
+  VectorXd t = bordered_matrix(pzz, pu, t_prev).fullPivLu().solve(rhs);
   t.normalize();
   if (t.dot(t_prev) < 0.0) t = -t;
   return t;
@@ -236,15 +256,7 @@ class Tracer {
         if (!eval_.jacobian(z, y[n], pz, pzz, pu)) return false;
       }
       last = residual;
-      MatrixXd a(n + 1, n + 1);
-      a.topLeftCorner(n, n) = pzz - MatrixXd::Identity(n, n);
-      a.topRightCorner(n, 1) = pu;
-      a.bottomRows(1) = t.transpose();
-      VectorXd rhs(n + 1);
-      rhs.head(n) = -(pz - z);
-      rhs[n] = -t.dot(y - y_pred);
-      y += a.fullPivLu().solve(rhs);
-      if (!y.allFinite()) return false;
+      if (!bordered_newton_update(z, pz, pzz, pu, t, y_pred, y)) return false;
     }
     return false;
   }
@@ -279,15 +291,7 @@ class Tracer {
         finish(out);
         return true;
       }
-      MatrixXd a(n + 1, n + 1);
-      a.topLeftCorner(n, n) = pzz - MatrixXd::Identity(n, n);
-      a.topRightCorner(n, 1) = pu;
-      a.bottomRows(1) = t.transpose();
-      VectorXd rhs(n + 1);
-      rhs.head(n) = -(pz - z);
-      rhs[n] = -t.dot(y - y_pred);
-      y += a.fullPivLu().solve(rhs);
-      if (!y.allFinite()) return false;
+      if (!bordered_newton_update(z, pz, pzz, pu, t, y_pred, y)) return false;
     }
     return false;
   }
