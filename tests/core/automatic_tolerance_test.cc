@@ -23,10 +23,8 @@ namespace rotordem::core {
 namespace {
 
 using testing::compile_or_throw;
-using testing::disk;
-using testing::ring;
+using testing::half_rig_journal::kC;
 
-constexpr double kMass = 8.345, kR = 0.040, kL = 0.016, kC = 0.25e-3, kMu = 1.76e-2;
 constexpr double kUnbalance = 0.5 * 11.54e-3 * 61.5e-3;  // [kg m] half the rig's
 constexpr double kRpm = 3000.0;
 constexpr int kDiscard = 200, kKeep = 16;
@@ -36,18 +34,8 @@ constexpr double kReferenceTolerance = 1e-11;
 constexpr double kReferenceFloor = 1e-11;
 
 std::shared_ptr<const Model> journal_model() {
-  Scene s;
+  Scene s = testing::half_rig_journal::scene();
   s.name = "adiletta_half_journal";
-  s.elements.push_back(disk("journal", kMass, kR, SpinMode::driven));
-  s.elements.push_back(ring("housing", kR + kC));
-  BearingDesc b;
-  b.journal = "journal";
-  b.housing = "housing";
-  b.length = kL;
-  b.diameter = 2 * kR;
-  b.clearance = kC;
-  b.viscosity = kMu;
-  s.bearings.push_back(b);
   s.unbalances.push_back({"journal", 1.0, kUnbalance, 0.0});
   return compile_or_throw(s);
 }

@@ -119,23 +119,11 @@ double load_number(double eps) {
 
 TEST(OilFilm, LoadedJournalSettlesAtTheClosedFormEquilibrium) {
   // Reading A of the Adiletta rig, one journal carrying half the rotor: W = 8.345 g.
-  constexpr double kMass = 8.345, kR = 0.040, kL = 0.016, kC = 0.25e-3, kMu = 1.76e-2;
+  using namespace testing::half_rig_journal;
   constexpr double kRpm = 3000.0;
   constexpr double kEccentricityTolerance = 1e-4;  // the table value 0.7986 is given to 1e-3
   constexpr double kAttitudeTolerance = 1e-4;      // [rad]
-  Scene s;
-  ElementDesc j = disk("journal", kMass, kR, SpinMode::driven);
-  s.elements.push_back(j);
-  s.elements.push_back(ring("housing", kR + kC));
-  BearingDesc b;
-  b.journal = "journal";
-  b.housing = "housing";
-  b.length = kL;
-  b.diameter = 2 * kR;
-  b.clearance = kC;
-  b.viscosity = kMu;
-  s.bearings.push_back(b);
-  auto model = compile_or_throw(s);
+  auto model = compile_or_throw(scene());
   RunConfig cfg;
   cfg.speed_rpm = kRpm;
   cfg.discard_revolutions = 400;

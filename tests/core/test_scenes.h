@@ -36,6 +36,28 @@ inline ElementDesc ring(const std::string& name, double bore, SupportKind suppor
   return e;
 }
 
+// One journal of the Adiletta rig (reading A) carrying half the rotor: a driven disk
+// "journal" of mass kMass [kg] and radius kR [m] in a fixed ring "housing", a short bearing
+// (Capone film) of length kL [m], clearance kC [m], viscosity kMu [Pa s].
+namespace half_rig_journal {
+constexpr double kMass = 8.345, kR = 0.040, kL = 0.016, kC = 0.25e-3, kMu = 1.76e-2;
+
+inline Scene scene() {
+  Scene s;
+  s.elements.push_back(disk("journal", kMass, kR, SpinMode::driven));
+  s.elements.push_back(ring("housing", kR + kC));
+  BearingDesc b;
+  b.journal = "journal";
+  b.housing = "housing";
+  b.length = kL;
+  b.diameter = 2 * kR;
+  b.clearance = kC;
+  b.viscosity = kMu;
+  s.bearings.push_back(b);
+  return s;
+}
+}  // namespace half_rig_journal
+
 // Jeffcott rotor: disk `rotor` (mass m) on a massless shaft between two rigid bearings,
 // modelled as two fixed journals with bending links k/2, c/2 each.
 inline Scene jeffcott(double m, double k, double c, double unbalance_me) {
